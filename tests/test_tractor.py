@@ -7,7 +7,6 @@ import exudyn as exu
 from mbs import models, runs, solver
 from mbs.analysis.modal_energy import modal_energy
 from mbs.models import tractor as T
-from validation.frequency import matrix_pencil
 
 G = 9.81
 
@@ -93,23 +92,32 @@ def test_modal_energy_shares_and_elements_in_resonance(modal):
     assert cabin and cabin[0].elements_in_resonance[0] == "front bushing"
 
 
-def test_free_decay_matches_the_eigen_analysis(p, modal):
-    """Exudyn's linearisation leaves out joint-force stiffness: a free-decay run of the full non-linear
-    model, identified by the matrix pencil, checks the body-heave mode independently."""
-    m = T.build(p)
-    s = T.solver_settings(p, end_time_s=6.0)
-    mbs = m.mbs
-    solver.solve_static(mbs, s)
-    v0 = np.array(mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial))
-    node = mbs.GetObject(m.bodies["tractor body"][0])["nodeNumber"]
-    v0[mbs.GetNodeODE2Index(node) + 2] = 0.1           # the body thrown upwards at 0.1 m/s
-    mbs.systemData.SetODE2Coordinates_t(v0, configuration=exu.ConfigurationType.Initial)
-    solver.solve_dynamic(mbs, s)
-    t, ch = m.read_channels()
-    ident = matrix_pencil(t, ch["body_front_bushing_left_z_m"], order=12)
-    heave = [x for x in modal.modes if x.description.startswith("tractor body heave")][0]
-    assert ident["frequency_hz"] == pytest.approx(heave.damped_frequency_hz, rel=0.02)
-    assert ident["damping_ratio"] == pytest.approx(heave.damping_ratio, rel=0.15)
+def _by_description(modal, start):
+    return [i for i, x in enumerate(modal.modes) if x.description.startswith(start)][0]
+
+
+def test_free_decay_of_single_modes_matches_the_eigen_analysis(p, modal):
+    """Each mode started on its own in the full model (mbs.analysis.free_decay) and identified by the matrix
+    pencil. With Exudyn's built-in linear elements the only thing the linearisation leaves out is the
+    stiffness of forces carried through joints (and geometric non-linearity): measured below 0.2 % on
+    frequency and 1 % on damping here. With the non-linear curves the frequencies stay within 1 %; the
+    damping differs more (measured +9 % on body heave), because the rear spring-dampers' bump and rebound
+    slopes differ (1800 against 2700 N s/m): the force is not differentiable at zero velocity, and the
+    linearisation takes one slope where the oscillation sees both."""
+    from mbs.analysis.free_decay import check_modes
+    picks = {name: _by_description(modal, name) for name in
+             ("tractor body heave", "tractor body pitch", "wheel hub", "cabin heave", "seat heave")}
+    lin = check_modes(lambda: T.build(p, force_elements="linear"), lambda e: T.solver_settings(p, end_time_s=e),
+                      list(picks.values()))
+    for r in lin:
+        assert abs(r.frequency_error) < 2e-3, r
+        assert r.identified_damping_ratio == pytest.approx(r.eigen_damping_ratio, rel=0.01), r
+    nonlin = check_modes(lambda: T.build(p), lambda e: T.solver_settings(p, end_time_s=e),
+                         [picks["tractor body heave"], picks["wheel hub"]])
+    for r, mode in zip(nonlin, (modal.modes[picks["tractor body heave"]], modal.modes[picks["wheel hub"]])):
+        assert r.eigen_frequency_hz == pytest.approx(mode.damped_frequency_hz, rel=1e-9)
+        assert abs(r.frequency_error) < 0.01, r
+        assert r.identified_damping_ratio == pytest.approx(r.eigen_damping_ratio, rel=0.12), r
 
 
 def test_paper_joint_layout_has_the_same_modes(modal):

@@ -7,6 +7,7 @@ import exudyn as exu
 from mbs import models, solver
 from mbs.curves import read_curve
 from mbs.models import tractor as T
+from mbs.models.tractor.cabin import rear_static_load_N
 
 G = 9.81
 UNDAMPED = {
@@ -73,7 +74,8 @@ def test_undamped_tractor_conserves_energy():
               "rear spring-damper": read_curve(p["rear_spring_damper.stiffness_curve"]),
               "seat suspension": read_curve(p["seat.suspension_curve"]),
               "seat cushion": read_curve(p["seat.cushion_curve"])}
-    preload = {"seat suspension": (p["seat.mass_kg"] + p["driver.mass_kg"]) * G}
+    preload = {"seat suspension": (p["seat.mass_kg"] + p["driver.mass_kg"]) * G,
+               "rear spring-damper": rear_static_load_N(p)}     # levelled units carry a preload
     tyre_elements = {h.object_number: h for h in m.tyre_handles.values()}
     for name, o, obj, s1, s2 in springs:
         x = data(s1)

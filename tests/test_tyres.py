@@ -64,12 +64,12 @@ def test_builtin_property_files_have_a_source_for_every_value_and_match_their_ge
 
 
 def test_pressure_family_stiffness_ratio_trend_and_damping():
-    for name, k_ref in ((FRONT, 347e3), (REAR, 494e3)):
+    for name, k_ref in ((FRONT, 281e3), (REAR, 400e3)):
         p = load_tyre(name)
         L = p.reference_load_N
         k = {pr: float(p.vertical(pr).stiffness_at_load(L)) for pr in (0.8, 1.0, 1.2, 1.6, 2.0, 2.4)}
         assert k[1.0] / k[1.6] == pytest.approx(0.60, abs=0.01)          # paper 001, case study 1
-        assert k[1.6] == pytest.approx(k_ref, rel=0.01)                 # Keen's 423 kN/m scaled by sqrt(D W)
+        assert k[1.6] == pytest.approx(k_ref, rel=0.01)                 # Keen's 423 kN/m scaled by sqrt(D W), x 0.81 (calibrated)
         assert all(a < b for a, b in zip(list(k.values()), list(k.values())[1:]))
         # mildly progressive: stiffer at twice the static deflection, but not by more than 40 %
         v = p.vertical(1.6)

@@ -61,7 +61,11 @@ def modal_table(out: Path) -> str:
             + ", ".join(f"{f:.2f}" for f in sorted(set(round(x, 2) for x in res.overdamped_hz))) + " Hz. "
             "Rows are in frequency order, not matched mode for mode: the paper's geometry, inertias and curves "
             "(its Figures 4, 5, 7) are not published, and this model's are documented stand-ins "
-            "(data/tractor.toml) not yet calibrated against Table 6.")
+            "(data/tractor.toml). Calibrated against Table 6 within plausible ranges: the tyre stiffness "
+            "(0.81 x the stationary estimate: body heave 2.53 Hz, paper 2.52), the body pitch inertia (body "
+            "pitch 3.38 Hz, paper 3.33) and the rear spring-dampers (levelled, 15 kN/m, damping 0.6 x the first "
+            "guess: cabin pitch on them 1.13 Hz at 69 %, paper 1.17 Hz at 74 %). What stays different, and why, "
+            "is in docs/tractor.md.")
 
 
 def bump_run(out: Path, quick: bool) -> str:

@@ -10,6 +10,16 @@ from mbs.bodies import part, rod_part
 from mbs.curves import read_curve
 
 SIDES = (("left", 1.0), ("right", -1.0))
+G = 9.81
+
+
+def rear_static_load_N(p) -> float:
+    """Static load of one rear spring-damper: moment balance of the cabin with seat and driver about the
+    front bushing line (the Panhard rod is horizontal and carries no vertical load)."""
+    xf, xr = p["cabin.front_mount_x_m"], p["cabin.rear_mount_x_m"]
+    moment = (p["cabin.mass_kg"] * (xf - p["cabin.cg_x_m"])
+              + (p["seat.mass_kg"] + p["driver.mass_kg"]) * (xf - p["seat.x_m"]))
+    return G * moment / (xf - xr) / 2
 
 
 def build(asm, p):
@@ -30,7 +40,10 @@ def build(asm, p):
         fe.bushing(mbs, el, f"front bushing {side}", [asm.marker("tractor body", pos), asm.marker("cabin", pos)],
                    [kr, kr, 0.0], [f * dr, f * dr, f * da], axial_curve=axial)
 
-    # rear spring-dampers: body -> mount bushing -> dummy body -> spring-damper (1 axis) -> cabin
+    # rear spring-dampers: body -> mount bushing -> dummy body -> spring-damper (1 axis) -> cabin. A levelled
+    # unit (air spring or preloaded coil with height adjustment): it carries its static share of the cabin,
+    # seat and driver at the design length, and the curve gives the force change from there
+    preload = rear_static_load_N(p)
     k_curve = read_curve(p["rear_spring_damper.stiffness_curve"])
     d_curve = read_curve(p["rear_spring_damper.damping_curve"])
     L = p["rear_spring_damper.length_m"]
@@ -47,7 +60,7 @@ def build(asm, p):
                                                              asm.marker(f"dummy {side}", bottom)],
                    [km] * 3, [dm] * 3)
         fe.strut(mbs, el, f"rear spring-damper {side}", [asm.marker(f"dummy {side}", bottom), asm.marker("cabin", top)],
-                 L, k_curve, d_curve, damping_factor=p["rear_spring_damper.damping_factor"])
+                 L, k_curve, d_curve, damping_factor=p["rear_spring_damper.damping_factor"], preload_N=preload)
 
     # Panhard rod, lateral, between the body (right end) and the cabin (left end)
     half = p["panhard_rod.length_m"] / 2

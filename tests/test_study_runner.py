@@ -1,0 +1,193 @@
+"""The study runner: parallel runs, stored results with provenance, resume, failures, Dask executor."""
+
+import json
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import mbs
+import study_cases
+from mbs import provenance
+from mbs.studies import parallel
+from mbs.studies.runner import Case, StudyError, load_study, make_id, run_study
+
+FN = "study_cases:square"
+
+
+def deep_equal(a, b) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.dtype == b.dtype
+                and a.shape == b.shape and np.array_equal(a, b, equal_nan=a.dtype.kind == "f"))
+    if isinstance(a, dict):
+        return isinstance(b, dict) and list(a) == list(b) and all(deep_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return isinstance(b, list) and len(a) == len(b) and all(deep_equal(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and np.isnan(a):
+        return isinstance(b, float) and np.isnan(b)
+    return a == b and type(a) is type(b) or (type(a) is np.float64 and type(b) is float and a == b)
+
+
+def toy_cases(log_dir, xs=(-1, 0, 1, 2, 3, 4), **extra):
+    return [Case(f"x{x}", FN, {"x": x, "log_dir": str(log_dir), **extra}) for x in xs]
+
+
+def calls(log_dir) -> int:
+    return len(list(log_dir.iterdir()))
+
+
+@pytest.fixture
+def log_dir(tmp_path):
+    d = tmp_path / "calls"
+    d.mkdir()
+    return d
+
+
+def test_results_equal_a_serial_loop_and_load_back_equal(tmp_path, log_dir):
+    cases = toy_cases(log_dir)
+    serial = {c.id: study_cases.square(**c.kwargs) for c in cases}
+    fresh = run_study("toy", cases, tmp_path / "runs", workers=2, progress=False)
+    assert list(fresh) == [c.id for c in cases]
+    assert all(deep_equal(serial[i], fresh[i]) for i in serial)
+    loaded = run_study("toy", cases, tmp_path / "runs", workers=2, progress=False)
+    assert all(deep_equal(fresh[i], loaded[i]) for i in fresh)
+    assert isinstance(loaded["x2"]["nested"]["list"][3][0], np.ndarray)
+    assert loaded["x2"]["ints"].dtype == fresh["x2"]["ints"].dtype
+    assert all(deep_equal(fresh[i], r) for i, r in load_study("toy", tmp_path / "runs").items())
+    d = tmp_path / "runs" / "toy" / "x2"
+    assert sorted(p.name for p in d.iterdir()) == ["provenance.json", "result.json", "result.npz"]
+    # in this process (one worker) gives the same
+    inproc = run_study("toy1", cases, tmp_path / "runs", workers=1, progress=False)
+    assert all(deep_equal(fresh[i], inproc[i]) for i in fresh)
+
+
+def test_resume_skips_finished_cases_and_a_changed_kwarg_reruns_only_that_case(tmp_path, log_dir, capsys):
+    out = tmp_path / "runs"
+    cases = toy_cases(log_dir)
+    run_study("toy", cases, out, workers=2)
+    assert calls(log_dir) == len(cases)
+    err = capsys.readouterr().err
+    assert f"[{len(cases)}/{len(cases)}] toy " in err and " s\n" in err
+
+    run_study("toy", cases, out, workers=2)
+    assert calls(log_dir) == len(cases)
+    assert capsys.readouterr().err.count("(cached)") == len(cases)
+
+    changed = [Case(c.id, c.fn, {**c.kwargs, "x": 20}) if c.id == "x2" else c for c in cases]
+    res = run_study("toy", changed, out, workers=2)
+    assert calls(log_dir) == len(cases) + 1
+    assert res["x2"]["y"] == 400 and res["x3"]["y"] == 9
+    prov = json.loads((out / "toy" / "x2" / "provenance.json").read_text())
+    old, new = ({c.id: c for c in cs}["x2"] for cs in (cases, changed))
+    assert prov["hash"] == new.hash != old.hash and prov["kwargs"]["x"] == 20
+    assert capsys.readouterr().err.count("(cached)") == len(cases) - 1
+
+    run_study("toy", changed, out, workers=2, resume=False, progress=False)
+    assert calls(log_dir) == 2 * len(cases) + 1
+    assert capsys.readouterr().err == ""
+
+
+def test_a_failing_case_leaves_the_others_saved_and_raises_naming_it(tmp_path, log_dir):
+    out = tmp_path / "runs"
+    cases = [Case(c.id, c.fn, {**c.kwargs, "fail": c.id == "x1"}) for c in toy_cases(log_dir)]
+    with pytest.raises(StudyError) as info:
+        run_study("toy", cases, out, workers=2, progress=False)
+    msg = str(info.value)
+    assert "1 of 6 cases failed: x1" in msg and "was told to fail" in msg and "Traceback" in msg
+    assert isinstance(info.value.__cause__, ValueError)
+    assert list(info.value.failed) == ["x1"] and len(info.value.results) == 5
+    names = sorted(p.name for p in (out / "toy").iterdir())
+    assert names == sorted(["study.json"] + [c.id for c in cases if c.id != "x1"])   # no partial dirs
+    study = json.loads((out / "toy" / "study.json").read_text())
+    assert study["cases"]["x1"]["status"] == "failed" and not study["complete"]
+    n = calls(log_dir)
+    fixed = [Case(c.id, c.fn, {**c.kwargs, "fail": False}) for c in cases]
+    fixed = [c if c.id == "x1" else cases[i] for i, c in enumerate(fixed)]
+    res = run_study("toy", fixed, out, workers=2, progress=False)
+    assert calls(log_dir) == n + 1 and len(res) == 6
+    assert json.loads((out / "toy" / "study.json").read_text())["complete"]
+
+
+def test_a_result_that_cannot_be_stored_fails_its_case_clearly(tmp_path):
+    with pytest.raises(StudyError, match=r"(?s)failed: bad.*result of case 'bad'\['obj'\]: object cannot be stored"):
+        run_study("toy", [Case("bad", "study_cases:bad_result")], tmp_path, progress=False)
+
+
+def test_provenance_records_commit_version_kwargs_hash_time_and_worker(tmp_path, log_dir):
+    cases = toy_cases(log_dir, xs=(1, 2))
+    run_study("toy", cases, tmp_path, workers=2, progress=False)
+    prov = json.loads((tmp_path / "toy" / "x2" / "provenance.json").read_text())
+    assert prov["git_commit"] == provenance.git_commit()
+    assert prov["version"] == mbs.__version__ and prov["package"] == "tractor-ride"
+    assert prov["exudyn"] and prov["numpy"] == np.__version__
+    assert prov["fn"] == FN and prov["kwargs"] == cases[1].kwargs and prov["hash"] == cases[1].hash
+    assert prov["study"] == "toy" and prov["case_id"] == "x2"
+    assert prov["wall_time_s"] >= 0 and prov["worker"]["executor"] == "local-processes"
+    assert prov["worker"]["pid"] != prov["client"]["pid"] and prov["worker"]["host"]
+
+
+def test_workers_run_one_blas_thread(tmp_path):
+    res = run_study("threads", [Case(f"t{i}", "study_cases:blas_threads", {"i": i}) for i in range(2)],
+                    tmp_path, workers=2, progress=False)
+    assert all(r == {"max_threads": 1, "omp_env": "1"} for r in res.values())
+
+
+def test_case_hash_and_validation():
+    a = Case("a", FN, {"x": 1, "d": {"p": 1.5, "q": [1, 2]}})
+    b = Case("a", study_cases.square, {"d": {"q": (1, 2), "p": 1.5}, "x": np.int64(1)})
+    assert a.hash == b.hash and a == b and b.fn == FN and b.kwargs["d"]["q"] == [1, 2]
+    assert type(b.kwargs["x"]) is int
+    assert Case("a", FN, {"x": 1.0}).hash != a.hash != Case("a", "study_cases:double", a.kwargs).hash
+    assert len({a, b}) == 1
+    with pytest.raises(TypeError, match=r"kwargs\['x'\]: a numpy array"):
+        Case("a", FN, {"x": np.zeros(2)})
+    with pytest.raises(TypeError, match=r"kwargs\['x'\]\[0\]: set is not a JSON value"):
+        Case("a", FN, {"x": [{1}]})
+    with pytest.raises(TypeError, match="keys must be str"):
+        Case("a", FN, {"x": {1: 2}})
+    with pytest.raises(ValueError, match="case id"):
+        Case("a/b", FN)
+    with pytest.raises(ValueError, match="module level"):
+        Case("a", lambda: 1)
+    with pytest.raises(ValueError, match="module:function"):
+        Case("a", "study_cases.square")
+    with pytest.raises(ValueError, match="unique"):
+        run_study("s", [a, a], "unused", progress=False)
+    with pytest.raises(ValueError, match="cannot import the case function 'study_cases:nope'"):
+        run_study("s", [Case("a", "study_cases:nope")], "unused", progress=False)
+    assert make_id("D", 15.0, "a b", 2, "") == "D-15-a_b-2"
+
+
+def test_run_all_keeps_its_behaviour():
+    assert parallel.run_all(study_cases.double, [1, 2, 3], workers=2) == [2, 4, 6]
+    assert parallel.run_all(study_cases.double, [1, 2, 3], workers=1) == [2, 4, 6]
+    assert parallel.run_all(study_cases.double, []) == []
+    with pytest.raises(KeyError, match="boom") as info:
+        parallel.run_all(study_cases.double, [1, "boom", 3], workers=2)
+    assert any("indices 1" in n for n in info.value.__notes__)
+
+
+def test_scheduler_without_dask_says_how_to_install(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)    # import distributed -> ImportError
+    with pytest.raises(ImportError, match=r'pip install "tractor-ride\[dask\]"'):
+        run_study("toy", [Case("a", FN, {"x": 1})], tmp_path, scheduler="tcp://127.0.0.1:8786", progress=False)
+
+
+def test_a_local_dask_cluster_gives_the_same_results(tmp_path, log_dir):
+    import distributed   # in the test extra: CI must run this test, not skip it
+    cases = toy_cases(log_dir)
+    local = run_study("local", cases, tmp_path, workers=2, progress=False)
+    t0 = time.perf_counter()
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster:
+        startup = time.perf_counter() - t0
+        res = run_study("dask", cases, tmp_path, scheduler=cluster.scheduler_address, progress=False)
+        with distributed.Client(cluster) as client:
+            again = run_study("dask", cases, tmp_path, scheduler=client, progress=False, resume=False)
+            assert parallel.run_all(study_cases.double, [1, 2, 3], scheduler=client) == [2, 4, 6]
+    assert all(deep_equal(local[i], res[i]) and deep_equal(local[i], again[i]) for i in local)
+    prov = json.loads((tmp_path / "dask" / "x1" / "provenance.json").read_text())
+    assert prov["worker"]["executor"] == "dask" and prov["worker"]["dask_worker"].startswith("tcp://")
+    assert calls(log_dir) == 3 * len(cases)
+    print(f"LocalCluster startup {startup:.2f} s")
