@@ -147,7 +147,14 @@ def cmd_validate(args) -> int:
 
 def cmd_report(args) -> int:
     from mbs.report import build_report
-    index = build_report(args.out, quick=args.quick)
+    try:
+        index = build_report(args.out, quick=args.quick, workers=args.workers, scheduler=args.scheduler,
+                             resume=args.resume)
+    except (ImportError, ConnectionError, OSError) as exc:
+        if args.scheduler is None or isinstance(exc, InputError):
+            raise
+        print(f"mbs: error: Dask scheduler {args.scheduler}: {exc}", file=sys.stderr)
+        return 2
     print(f"report written: {index}")
     return 0
 
@@ -220,6 +227,12 @@ def parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("report", help="every figure and table of the project into reports/")
     sp.add_argument("--out", default="reports", metavar="DIR")
     sp.add_argument("--quick", action="store_true", help="shorter runs and fewer cases (what the tests run)")
+    sp.add_argument("--scheduler", metavar="ADDRESS",
+                    help='run the study cases on this Dask scheduler, e.g. tcp://host:8786 (pip install "tractor-ride[dask]")')
+    sp.add_argument("--workers", type=int, metavar="N",
+                    help="local worker processes for the studies (default: all cores; not used with --scheduler)")
+    sp.add_argument("--no-resume", dest="resume", action="store_false",
+                    help="run every study case again instead of loading the stored results in DIR/_runs")
     sp.set_defaults(func=cmd_report)
     return ap
 

@@ -102,7 +102,12 @@ class Road:
     surrogate : True for made-up stand-ins (e.g. the ISO 5008 surrogate), never for real data.
     description : one or a few sentences for reports; says "SURROGATE" where applicable.
     meta : free-form parameters (class, seed, method, ...) for reports.
+    profile_step_m : spacing at which an enveloping tyre solves its effective profile on this road, or
+        None for the tyre file's own (fine, for steps and cleats). Sampled roads set it from their own
+        sampling: solving finer than the road is defined buys nothing and costs 1.5-2 ms a point.
     """
+
+    profile_step_m: float | None = None
 
     name: str = "road"
     length_m: float = 0.0
@@ -241,6 +246,8 @@ class TabulatedRoad(Road):
                          description=description, meta=meta)
         self._x, self._z = x, {"left": zl, "right": zr}
         self._s = {k: np.diff(v) / np.diff(x) for k, v in self._z.items()}
+        # 0.4 x the sample spacing, kept between the tyre files' 5 mm and 2 cm
+        self.profile_step_m = float(np.clip(0.4 * np.median(np.diff(x)), 0.005, 0.02))
 
     @property
     def ordinates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

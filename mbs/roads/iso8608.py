@@ -163,6 +163,8 @@ class HarmonicRoad(Road):
     """Analytic two-track road z(x) = Re sum_i c_i exp(i 2 pi n_i (x - x_start)) on a uniform n grid,
     times an optional raised-cosine fade-in over the first ``fade_in_m`` metres."""
 
+    profile_step_m = 0.02    # smooth undulations: an enveloping tyre's effective profile every 2 cm
+
     def __init__(self, n, c_left, c_right, length_m, *, name="harmonic", fade_in_m=0.0,
                  description="", meta=None):
         super().__init__(name, length_m, description=description, meta=meta)

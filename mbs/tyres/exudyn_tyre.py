@@ -34,6 +34,7 @@ from mbs.errors import InputError
 from mbs.model import Channel
 from mbs.symbolic_curves import drop_collinear, piecewise_linear
 from mbs.tyres.characteristics import TyreProperties, VerticalCharacteristic, load_tyre
+from mbs.tyres import profile_cache
 from mbs.tyres.contact import (EffectiveProfile, RadialSpringReference, effective_profile,
                                point_follower_profile, road_table)
 
@@ -175,7 +176,16 @@ class EnvelopedRadialTyre(Tyre):
         rx, rz = road_table(road, side, dx_m=min(0.005, step),
                             x_range=_table_range(road, x_range, self.radius_m))
         rx, rz = drop_collinear(rx, rz)
-        return effective_profile(self.reference, rx, rz, self.levels_m, x_range=x_range, step_m=step)
+        # the profile is a pure function of these inputs: cached on disk (mbs.tyres.profile_cache)
+        key = profile_cache.key(self.radius_m, self.vertical.deflection_m, self.vertical.spring_force_N,
+                                v["contact.ray_count"], v["contact.ray_half_angle_deg"], self.levels_m,
+                                rx, rz, x_range, step)
+        cached = profile_cache.load(key)
+        if cached is not None:
+            return cached
+        prof = effective_profile(self.reference, rx, rz, self.levels_m, x_range=x_range, step_m=step)
+        profile_cache.store(key, prof)
+        return prof
 
     # ---------------------------------------------------------------------------------- Exudyn
     def build(self, mbs, wheel_marker: int, road, *, side: str = "left", x_range=None, up_axis: int = 1,
@@ -217,7 +227,7 @@ class EnvelopedRadialTyre(Tyre):
         if x_range is None and contact == "time" and end_time_s is not None:
             x_range = (x0 - self.radius_m, x0 + V * float(end_time_s) + self.radius_m)
         if profile is None:
-            profile = self.road_profile(road, side, x_range)
+            profile = self.road_profile(road, side, x_range, step_m=getattr(road, "profile_step_m", None))
         if ground_marker is None:
             g = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
             ground_marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=g))

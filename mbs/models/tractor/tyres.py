@@ -48,6 +48,7 @@ class _Raised(Road):
 
     def __init__(self, road, dz):
         self.road, self.dz = road, float(dz)
+        self.profile_step_m = getattr(road, "profile_step_m", None)
         if road is None:
             super().__init__("level", 2 * LEVEL_ROAD_M, x_start=-LEVEL_ROAD_M)
         else:

@@ -1,0 +1,50 @@
+"""The tractor study definitions: the study file is checked, the cases are the paper's, the window is the
+time on the track. (The rides themselves run in the quick report, tests/test_cli.py.)"""
+
+import pytest
+
+from mbs import runs
+from mbs.errors import InputError
+from mbs.studies import tractor_rides as R
+
+
+def test_cases_are_the_papers_case_studies():
+    full = {c["id"]: c for c in R.cases(False)}
+    assert {"rough", "smooth", "tyres-1bar", "front-bushing-damping-0.5", "front-bushing-damping-2",
+            "rear-damping-0.8", "rear-damping-1.2", "speed-constant", "speed-mild", "speed-strong"} == set(full)
+    assert full["tyres-1bar"]["overrides"] == {"tyre.front_pressure_bar": 1.0, "tyre.rear_pressure_bar": 1.0}
+    assert full["smooth"]["speed_km_h"] == 12.0
+    quick = R.cases(True)
+    assert len(quick) < len(full) and all(c.get("quick_track_s") for c in quick if c["study"] != "speed profile")
+
+
+def test_ride_window_is_the_time_on_the_track():
+    p = runs.params("tractor", {"ride.speed_km_h": 5.0})
+    t0, t1 = R.ride_window(p, 35.0, 2.0)
+    v = 5.0 / 3.6
+    assert t0 == pytest.approx(p["ride.lead_in_s"])                 # front axle reaches x = 0
+    assert t1 == pytest.approx(t0 + (35.0 + p["body.wheelbase_m"]) / v + 2.0)
+
+
+@pytest.mark.parametrize("text,needle", [
+    ('[rough]\nspeed_km_h = 5.0\n', "rough] speed_km_h"),
+    ('[rough]\nspeed_km_h = { value = -5.0, source = "x" }\n', "rough.speed_km_h"),
+    ('[rough]\nroad = { value = "iso5008-rough" }\n', "rough] road"),
+])
+def test_bad_study_file_names_the_key(tmp_path, text, needle):
+    path = tmp_path / "study.toml"
+    good = R.STUDY_FILE.read_text()
+    section = text.split("\n")[0]
+    key = text.split("\n")[1].split("=")[0].strip()
+    # replace that key's line in the real file by the bad one
+    lines = [ln for ln in good.splitlines() if not ln.startswith(key + " =")] if section == "[rough]" else good.splitlines()
+    out, inserted = [], False
+    for ln in lines:
+        out.append(ln)
+        if ln.strip() == section and not inserted:
+            out.append(text.split("\n")[1])
+            inserted = True
+    path.write_text("\n".join(out) + "\n")
+    with pytest.raises(InputError) as e:
+        R.settings(path)
+    assert needle in str(e.value) and str(path) in str(e.value)
