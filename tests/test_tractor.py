@@ -96,7 +96,7 @@ def _by_description(modal, start):
     return [i for i, x in enumerate(modal.modes) if x.description.startswith(start)][0]
 
 
-def test_free_decay_of_single_modes_matches_the_eigen_analysis(p, modal):
+def test_free_decay_of_single_modes_matches_the_eigen_analysis(modal):
     """Each mode started on its own in the full model (mbs.analysis.free_decay) and identified by the matrix
     pencil. With Exudyn's built-in linear elements the only thing the linearisation leaves out is the
     stiffness of forces carried through joints (and geometric non-linearity): measured below 0.2 % on
@@ -105,6 +105,7 @@ def test_free_decay_of_single_modes_matches_the_eigen_analysis(p, modal):
     slopes differ (1800 against 2700 N s/m): the force is not differentiable at zero velocity, and the
     linearisation takes one slope where the oscillation sees both."""
     from mbs.analysis.free_decay import check_modes
+    p = models.load_params("tractor", overrides={"solver.time_step_s": 1e-3})   # integration error << 0.2 %
     picks = {name: _by_description(modal, name) for name in
              ("tractor body heave", "tractor body pitch", "wheel hub", "cabin heave", "seat heave")}
     lin = check_modes(lambda: T.build(p, force_elements="linear"), lambda e: T.solver_settings(p, end_time_s=e),

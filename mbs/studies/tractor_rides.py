@@ -52,7 +52,8 @@ def settings(path=STUDY_FILE) -> dict:
                 raise InputError(f"{path}: [{section}] {key}: expected {{ value = ..., source = \"...\" }}")
             out[f"{section}.{key}"] = entry["value"]
     for key in ("rough.speed_km_h", "smooth.speed_km_h", "rough.run_out_s", "smooth.run_out_s",
-                "comfort.exposure_h", "comfort.f_min_Hz", "comfort.f_max_Hz", "speed_profile.duration_s"):
+                "comfort.exposure_h", "comfort.f_min_Hz", "comfort.f_max_Hz", "comfort.time_step_s",
+                "speed_profile.duration_s"):
         v = out.get(key)
         if not isinstance(v, (int, float)) or not v > 0:
             raise InputError(f"{path}: {key} = {v!r}; expected a number > 0")
@@ -118,7 +119,10 @@ def run_case(case: dict) -> dict:
         if case.get("quick_track_s"):
             window = (window[0], window[0] + case["quick_track_s"])
         duration = window[1]
-    res, p, rd = runs.ride("tractor", case["road"], case["speed_km_h"], duration, case["overrides"],
+    overrides = dict(case["overrides"])
+    if case["study"] != "speed profile":
+        overrides["solver.time_step_s"] = s["comfort.time_step_s"]
+    res, p, rd = runs.ride("tractor", case["road"], case["speed_km_h"], duration, overrides,
                            speed_profile=case.get("speed_profile"))
     t = res.time_s
     fs = 1.0 / float(np.median(np.diff(t)))
