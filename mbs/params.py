@@ -23,7 +23,7 @@ from mbs.errors import InputError
 # Unit suffixes a numeric key may end with. The unit is part of the name so that a reader of the
 # file (or of a --set override) never has to guess it.
 UNIT_SUFFIXES = (
-    "_kg", "_kg_m2", "_m", "_m_s", "_m_s2", "_rad", "_rad_s", "_deg", "_s", "_Hz", "_km_h",
+    "_kg", "_kg_m2", "_kg_m3", "_m", "_m_s", "_m_s2", "_rad", "_rad_s", "_deg", "_s", "_Hz", "_km_h",
     "_N", "_N_m", "_N_per_m", "_N_s_per_m", "_N_m_per_rad", "_N_m_s_per_rad", "_bar", "_Pa",
     "_m_s2_per_m", "_ratio", "_factor", "_count",
 )

@@ -1,0 +1,427 @@
+"""The tractor body as a flexible (FE, Craig-Bampton reduced, floating-frame) body.
+
+Structure (data/flexible/tractor_body.toml, docs/flexible_body.md): the load-carrying castings of a
+unit-construction tractor as boxes, hollow where the real part is a housing,
+
+- rear axle housing (centre housing with differential, final drives and brakes) and the two axle trumpets,
+  hollow cast iron, with the steel axle shafts out to the wheel centres;
+- transmission housing and engine block (crankcase with head), hollow cast iron boxes in one line;
+- front axle support (bolster) bolted to the engine front: a hollow nodular-iron box whose side walls carry
+  the four wishbone pivots, with a solid boss for the front axle's pendulum pivot;
+- cab consoles: a steel cross bar at each pair of cab mounts (front bushings, lower ends of the rear
+  spring-dampers) on posts down to the housing, and a steel lug for the Panhard rod.
+
+Everything is placed from the tractor parameters (data/tractor.toml) with the same formulas the rigid
+templates use, so each attachment point lies inside its part.
+
+Mass: the castings alone are lighter than ``body.mass_kg`` (engine internals, gears, oil, hood, tanks,
+hitch...). These non-structural masses are either smeared into the density of their housing or lumped on
+the nodes of a face (the hood on the engine top, the hitch on the rear face of the rear axle housing ...).
+The file gives their nominal values; they are then changed as little as possible (least squares of the
+relative changes) so that total mass and centre of mass (x, z) equal the rigid body's exactly.
+
+The rear wheels are NOT part of the FE body (the rigid body lumps them in, chassis.py): they stay rigid
+bodies fixed to the 'rear wheel left/right' interfaces, so that their tyres act on them as before.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from mbs import params as P
+from mbs.errors import InputError
+from mbs.flexible.body import ReducedBody
+from mbs.flexible.mesh import Box, Material, assemble, voxel_mesh
+from mbs.flexible.reduction import Attachment, Interface, centred_weights, craig_bampton
+from mbs.models import DATA_DIR
+from mbs.models.tractor.tyres import radius_m
+
+NAME = "tractor-body"
+PARAM_FILE = DATA_DIR / "flexible" / "tractor_body.toml"
+_POS, _NN = P.POSITIVE, P.NONNEGATIVE
+
+_MATERIALS = ("cast_iron", "nodular_iron", "steel")
+SCHEMA = {
+    "mesh.element_size_m": _POS, "mesh.min_spacing_m": _POS,
+    **{f"{m}.{k}": _POS for m in _MATERIALS for k in ("youngs_modulus_Pa", "poisson_ratio", "density_kg_m3")},
+    "rear_axle_housing.half_length_m": _POS, "rear_axle_housing.half_width_m": _POS,
+    "rear_axle_housing.bottom_z_m": _POS, "rear_axle_housing.top_z_m": _POS, "rear_axle_housing.wall_m": _POS,
+    "axle_trumpet.half_section_m": _POS, "axle_trumpet.end_y_m": _POS, "axle_trumpet.wall_m": _POS,
+    "axle_shaft.half_section_m": _POS, "axle_shaft.outboard_m": _POS,
+    "transmission.front_x_m": _POS, "transmission.half_width_m": _POS, "transmission.bottom_z_m": _POS,
+    "transmission.top_z_m": _POS, "transmission.wall_m": _POS,
+    "engine.front_x_m": _POS, "engine.half_width_m": _POS, "engine.bottom_z_m": _POS, "engine.top_z_m": _POS,
+    "engine.wall_m": _POS,
+    "front_support.rear_x_m": _POS, "front_support.front_overhang_m": _POS, "front_support.margin_z_m": _POS,
+    "front_support.wall_m": _POS, "pivot_boss.half_length_m": _POS, "pivot_boss.half_height_m": _POS,
+    "cab_console.half_section_m": _POS, "cab_console.overhang_m": _POS, "cab_console.post_inner_y_m": _POS,
+    "panhard_lug.half_section_m": _POS, "panhard_lug.top_margin_m": _POS,
+    "nonstructural.engine_kg": _NN, "nonstructural.transmission_kg": _NN, "nonstructural.rear_axle_kg": _NN,
+    "nonstructural.hood_kg": _NN, "nonstructural.tanks_kg": _NN, "nonstructural.hitch_kg": _NN,
+    "nonstructural.front_kg": _NN,
+    "reduction.modes_count": _POS, "reduction.interface_radius_m": _POS, "reduction.damping_ratio": _NN,
+    "reduction.front_pivots": P.choice("RBE2", "RBE3"),
+}
+
+REFERENCE = "front axle support"
+BUSHING_MASTERS = 3
+FRONT_PIVOTS = ("front axle pendulum", "lower wishbone left pivot", "lower wishbone right pivot",
+                "upper wishbone left pivot", "upper wishbone right pivot")
+BUSHINGS = ("front bushing left", "front bushing right", "rear spring-damper body left",
+            "rear spring-damper body right")
+
+
+def load_params(path: str | Path | None = None, overrides=None) -> P.Params:
+    """The flexible-body parameter file (default data/flexible/tractor_body.toml), checked against SCHEMA."""
+    fp = P.load(path or PARAM_FILE, NAME, SCHEMA, overrides)
+    n = fp["reduction.modes_count"]
+    if n != int(n):
+        raise InputError(f"{fp.path}: reduction.modes_count: expected a whole number, got {n:g}")
+    for m in _MATERIALS:
+        nu = fp[f"{m}.poisson_ratio"]
+        if not nu < 0.5:
+            raise InputError(f"{fp.path}: {m}.poisson_ratio: must be < 0.5, got {nu:g}")
+    return fp
+
+
+# --------------------------------------------------------------------------------------------------
+# attachment points: the same formulas as the rigid templates (chassis, cabin, front_axle)
+# --------------------------------------------------------------------------------------------------
+def attachment_points(p) -> dict[str, np.ndarray]:
+    """Every point where the tractor's templates attach to 'tractor body', global, design position."""
+    r = radius_m(p, "rear")                                      # chassis.py
+    half = p["rear_wheel.track_m"] / 2
+    ym, zm = p["cabin.mount_y_m"], p["cabin.mount_z_m"]           # cabin.py
+    L = p["rear_spring_damper.length_m"]
+    ph = p["panhard_rod.length_m"] / 2
+    xf = p["body.wheelbase_m"]                                    # front_axle.py
+    yi = p["front_axle.inner_pivot_y_m"]
+    zl, zu, zp = p["front_axle.lower_joint_z_m"], p["front_axle.upper_joint_z_m"], p["front_axle.pivot_z_m"]
+    pts = {}
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        pts[f"front bushing {side}"] = [p["cabin.front_mount_x_m"], s * ym, zm]
+        pts[f"rear spring-damper body {side}"] = [p["cabin.rear_mount_x_m"], s * ym, zm - L]
+    pts["Panhard rod body"] = [p["panhard_rod.x_m"], -ph, p["panhard_rod.z_m"]]
+    pts["front axle pendulum"] = [xf, 0.0, zp]
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        pts[f"lower wishbone {side} pivot"] = [xf, s * yi, zl]
+        pts[f"upper wishbone {side} pivot"] = [xf, s * yi, zu]
+    pts["rear wheel left"] = [0.0, half, r]
+    pts["rear wheel right"] = [0.0, -half, r]
+    return {k: np.array(v, float) for k, v in pts.items()}
+
+
+def interface_of(name: str, fp) -> tuple[str, str, int]:
+    """(interface name, coupling, number of masters) of an attachment.
+
+    - the five front axle pivots: one RBE2 patch 'front axle support' (the support is a stiff casting; one
+      interface instead of five), or with ``reduction.front_pivots = RBE3`` one RBE3 interface each;
+      the floating frame follows this interface (the pendulum pivot's, for RBE3);
+    - rear wheels (rigid wheel bodies fixed to them) and the Panhard rod end (rigid bushing with torsion):
+      RBE3 with rotations (6 masters);
+    - cab bushings and lower ends of the rear spring-dampers (translational forces): RBE3, 3 masters.
+    """
+    if name in FRONT_PIVOTS:
+        if fp["reduction.front_pivots"] == "RBE2":
+            return REFERENCE, "RBE2", 6
+        return name, "RBE3", 6
+    if name in BUSHINGS:
+        return name, "RBE3", BUSHING_MASTERS
+    return name, "RBE3", 6
+
+
+def reference_interface(fp) -> str:
+    return REFERENCE if fp["reduction.front_pivots"] == "RBE2" else "front axle pendulum"
+
+
+# --------------------------------------------------------------------------------------------------
+# geometry
+# --------------------------------------------------------------------------------------------------
+def materials(fp) -> dict[str, Material]:
+    return {m: Material(m.replace("_", " "), fp[f"{m}.youngs_modulus_Pa"], fp[f"{m}.poisson_ratio"],
+                        fp[f"{m}.density_kg_m3"]) for m in _MATERIALS}
+
+
+def parts(p, fp) -> list[Box]:
+    mat = materials(fp)
+    ci, ni, st = mat["cast_iron"], mat["nodular_iron"], mat["steel"]
+    pts = attachment_points(p)
+    r, half = pts["rear wheel left"][2], pts["rear wheel left"][1]
+    xf, zp = pts["front axle pendulum"][0], pts["front axle pendulum"][2]
+    yi, zl = pts["lower wishbone left pivot"][1], pts["lower wishbone left pivot"][2]
+    zu = pts["upper wishbone left pivot"][2]
+    fx, ym, zm = pts["front bushing left"]
+    rx, _, zr = pts["rear spring-damper body left"]
+    px, py, pz = pts["Panhard rod body"]
+
+    hx, hy = fp["rear_axle_housing.half_length_m"], fp["rear_axle_housing.half_width_m"]
+    hzb, hzt = fp["rear_axle_housing.bottom_z_m"], fp["rear_axle_housing.top_z_m"]
+    ts, tend = fp["axle_trumpet.half_section_m"], fp["axle_trumpet.end_y_m"]
+    sa, sout = fp["axle_shaft.half_section_m"], fp["axle_shaft.outboard_m"]
+    tfx, tw = fp["transmission.front_x_m"], fp["transmission.half_width_m"]
+    tzb, tzt = fp["transmission.bottom_z_m"], fp["transmission.top_z_m"]
+    efx, ew = fp["engine.front_x_m"], fp["engine.half_width_m"]
+    ezb, ezt = fp["engine.bottom_z_m"], fp["engine.top_z_m"]
+    frx, fov, fmz, fw = (fp["front_support.rear_x_m"], fp["front_support.front_overhang_m"],
+                         fp["front_support.margin_z_m"], fp["front_support.wall_m"])
+    bl, bh = fp["pivot_boss.half_length_m"], fp["pivot_boss.half_height_m"]
+    c, co, pin = fp["cab_console.half_section_m"], fp["cab_console.overhang_m"], fp["cab_console.post_inner_y_m"]
+    la, lm = fp["panhard_lug.half_section_m"], fp["panhard_lug.top_margin_m"]
+
+    f = fp.path
+
+    def need(cond, key, msg):
+        if not cond:
+            raise InputError(f"{f}: {key}: {msg}")
+
+    need(hy < tend < half, "axle_trumpet.end_y_m", f"must lie between the housing half width {hy:g} m and the "
+         f"wheel centre {half:g} m")
+    need(hx < tfx < efx, "transmission.front_x_m", "the transmission must end ahead of the rear axle housing "
+         "and behind the engine front (engine.front_x_m)")
+    need(frx < efx < xf, "front_support.rear_x_m", f"the front support must overlap the engine front "
+         f"(rear_x < engine.front_x_m < wheelbase {xf:g} m)")
+    need(fmz < zl, "front_support.margin_z_m", "the front support would reach below the ground")
+    need(2 * bh < zu - zl, "pivot_boss.half_height_m", "the pivot boss must fit between the wishbone pivots")
+
+    def box(name, lo, hi, material, wall=0.0, section=""):
+        try:
+            return Box(name, lo, hi, material, wall)
+        except InputError as exc:      # name the file and the section whose numbers made the box impossible
+            raise InputError(f"{f}: {section}.*: {exc}") from None
+
+    out = [box("rear axle housing", (-hx, -hy, hzb), (hx, hy, hzt), ci, fp["rear_axle_housing.wall_m"],
+               "rear_axle_housing")]
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        y0, y1 = sorted((s * hy, s * tend))
+        out.append(box(f"axle trumpet {side}", (-ts, y0, r - ts), (ts, y1, r + ts), ci, fp["axle_trumpet.wall_m"],
+                       "axle_trumpet"))
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        y0, y1 = sorted((s * tend, s * (half + sout)))
+        out.append(box(f"axle shaft {side}", (-sa, y0, r - sa), (sa, y1, r + sa), st, section="axle_shaft"))
+    out.append(box("transmission housing", (hx, -tw, tzb), (tfx, tw, tzt), ci, fp["transmission.wall_m"],
+                   "transmission"))
+    out.append(box("engine block", (tfx, -ew, ezb), (efx, ew, ezt), ci, fp["engine.wall_m"], "engine"))
+    need(fw / 2 < yi, "front_support.wall_m", "wider than the wishbone pivots' lateral position")
+    out.append(box("front axle support", (frx, -(yi + fw / 2), zl - fmz), (xf + fov, yi + fw / 2, zu + fmz), ni, fw,
+                   "front_support"))
+    out.append(box("pendulum pivot boss", (xf - bl, -(yi - fw / 2), zp - bh), (xf + bl, yi - fw / 2, zp + bh), ni,
+                   section="pivot_boss"))
+
+    # cab consoles: a cross bar through each pair of mounts, on posts down to the part beneath
+    def beneath_top(x):
+        if -hx <= x <= hx:
+            return hzt, hy
+        if hx < x <= tfx:
+            return tzt, tw
+        if tfx < x <= efx:
+            return ezt, ew
+        raise InputError(f"{f}: cab mount at x = {x:g} m is not above the rear axle housing, transmission or engine")
+
+    for label, x, z in (("front", fx, zm), ("rear", rx, zr)):
+        out.append(box(f"{label} cab console", (x - c, -(ym + co), z - c), (x + c, ym + co, z + c), st,
+                       section="cab_console"))
+        top, width = beneath_top(x)
+        if z - c > top:
+            need(pin < width, "cab_console.post_inner_y_m", f"posts must stand on the housing (|y| < {width:g} m)")
+            for side, s in (("left", 1.0), ("right", -1.0)):
+                y0, y1 = sorted((s * pin, s * width))
+                out.append(box(f"{label} cab console post {side}", (x - c, y0, top), (x + c, y1, z - c), st,
+                               section="cab_console"))
+
+    # Panhard rod lug on top of the rear console bar
+    need(abs(py) + la <= ym + co, "panhard_lug.half_section_m", "the Panhard rod lug must stand on the rear console bar")
+    out.append(box("Panhard rod lug", (min(px - la, rx - c), py - la, min(zr + c, pz - la)),
+                   (max(px + la, rx + c), py + la, pz + lm), st, section="panhard_lug"))
+    return out
+
+
+# --------------------------------------------------------------------------------------------------
+# non-structural mass
+# --------------------------------------------------------------------------------------------------
+SMEARED = {"engine": ("engine block",), "transmission": ("transmission housing",),
+           "rear_axle": ("rear axle housing", "axle trumpet left", "axle trumpet right")}
+LUMPED = ("hood", "tanks", "hitch", "front")
+
+
+def _face_nodes(sm, axis, value, lo, hi):
+    """Nodes of the outer surface in the plane x[axis] = value within the box face lo..hi, and their share
+    of its area (tributary area: a quarter of each surface quad), so a lumped mass sits at the face's
+    centroid whatever the grid lines are."""
+    quads = sm.surface_quads()
+    x = sm.nodes[quads]                                    # nq x 4 x 3
+    sel = np.all(np.abs(x[:, :, axis] - value) < 1e-9, axis=1)
+    for a in range(3):
+        if a != axis:
+            sel &= np.all((x[:, :, a] >= lo[a] - 1e-9) & (x[:, :, a] <= hi[a] + 1e-9), axis=1)
+    q, xq = quads[sel], x[sel]
+    other = [a for a in range(3) if a != axis]
+    area = np.prod(xq[:, :, other].max(axis=1) - xq[:, :, other].min(axis=1), axis=1)
+    share = np.zeros(sm.n_nodes)
+    np.add.at(share, q.ravel(), np.repeat(area / 4, 4))
+    nodes = np.flatnonzero(share > 0)
+    return nodes, share[nodes] / share[nodes].sum()
+
+
+def _lumped_node_sets(sm, boxes):
+    by = {b.name: b for b in boxes}
+    eng, tr, rh, fs = by["engine block"], by["transmission housing"], by["rear axle housing"], by["front axle support"]
+    return {"hood": _face_nodes(sm, 2, eng.hi[2], eng.lo, eng.hi),          # hood, exhaust, air intake, radiator top
+            "tanks": _face_nodes(sm, 2, tr.hi[2], tr.lo, tr.hi),            # fuel and hydraulic oil tanks
+            "hitch": _face_nodes(sm, 0, rh.lo[0], rh.lo, rh.hi),            # three-point hitch, lift, drawbar
+            "front": _face_nodes(sm, 0, fs.hi[0], fs.lo, fs.hi)}            # radiator, front weight carrier
+
+
+def calibrate_nonstructural(fp, sm, boxes, target_mass_kg, target_x_m, target_z_m):
+    """Non-structural masses (kg per item) closest (relative least squares) to the file's nominal values
+    with total mass and centre of mass (x, z) equal to the targets. Returns (masses, nominal, details)."""
+    vol = sm.element_volumes()
+    rho = np.array([b.material.density_kg_m3 for b in boxes])[sm.part]
+    cen = sm.element_centres()
+    m_s = float((vol * rho).sum())
+    mom_s = (vol * rho) @ cen
+    names, cols, nominal = [], [], []
+    for item, part_names in SMEARED.items():
+        sel = np.isin(sm.part, [i for i, b in enumerate(boxes) if b.name in part_names])
+        c = (vol[sel] @ cen[sel]) / vol[sel].sum()
+        names.append(item), cols.append(c), nominal.append(fp[f"nonstructural.{item}_kg"])
+    node_sets = _lumped_node_sets(sm, boxes)
+    for item in LUMPED:
+        nodes, share = node_sets[item]
+        if len(nodes) == 0:
+            raise InputError(f"{fp.path}: nonstructural.{item}_kg: no mesh nodes to carry it")
+        names.append(item), cols.append(share @ sm.nodes[nodes]), nominal.append(fp[f"nonstructural.{item}_kg"])
+    C = np.array(cols)                                     # items x 3: centre of each item's mass
+    m0 = np.array(nominal, float)
+    A = np.vstack([np.ones(len(m0)), C[:, 0], C[:, 2]])    # mass, x-moment, z-moment
+    b = np.array([target_mass_kg - m_s, target_mass_kg * target_x_m - mom_s[0],
+                  target_mass_kg * target_z_m - mom_s[2]])
+    if b[0] <= 0:
+        raise InputError(f"{fp.path}: the structure alone ({m_s:.0f} kg) is heavier than body.mass_kg "
+                         f"({target_mass_kg:.0f} kg): make walls thinner or parts smaller")
+    W = np.diag(np.maximum(m0, 1.0) ** 2)                  # relative changes (items of nominal 0 kg: absolute)
+    m = m0 + W @ A.T @ np.linalg.solve(A @ W @ A.T, b - A @ m0)
+    if m.min() < 0:
+        bad = names[int(np.argmin(m))]
+        raise InputError(f"{fp.path}: the centre of mass ({target_x_m:g}, {target_z_m:g}) m cannot be reached "
+                         f"with non-negative non-structural masses (nonstructural.{bad}_kg would be {m.min():.0f} kg): "
+                         "adjust the nominal masses or the geometry")
+    details = {"structure_kg": m_s, "structure_com_m": list(mom_s / m_s),
+               "items": {n: {"nominal_kg": float(a), "calibrated_kg": float(c), "centre_m": list(map(float, x))}
+                         for n, a, c, x in zip(names, m0, m, C)}}
+    return dict(zip(names, m)), details, node_sets
+
+
+def element_density(sm, boxes, masses):
+    rho = np.array([b.material.density_kg_m3 for b in boxes])[sm.part].astype(float)
+    vol = sm.element_volumes()
+    for item, part_names in SMEARED.items():
+        sel = np.isin(sm.part, [i for i, b in enumerate(boxes) if b.name in part_names])
+        rho[sel] += masses[item] / vol[sel].sum()
+    return rho
+
+
+def lumped_mass_matrix(n_nodes, node_sets, masses):
+    d = np.zeros(3 * n_nodes)
+    for item in LUMPED:
+        nodes, share = node_sets[item]
+        for k in range(3):
+            d[3 * nodes + k] += masses[item] * share
+    return sp.diags(d).tocsr()
+
+
+# --------------------------------------------------------------------------------------------------
+# build (cached)
+# --------------------------------------------------------------------------------------------------
+_TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m", "rear_wheel.track_m",
+                 "cabin.mount_y_m", "cabin.mount_z_m", "cabin.front_mount_x_m", "cabin.rear_mount_x_m",
+                 "rear_spring_damper.length_m", "panhard_rod.length_m", "panhard_rod.x_m", "panhard_rod.z_m",
+                 "front_axle.inner_pivot_y_m", "front_axle.lower_joint_z_m", "front_axle.upper_joint_z_m",
+                 "front_axle.pivot_z_m", "tyre.rear_properties", "tyre.rear_pressure_bar", "tyre.model",
+                 "tyre.damping_factor")
+_CACHE: dict[str, ReducedBody] = {}
+
+
+def cache_key(p, fp) -> str:
+    items = [(k, p[k]) for k in _TRACTOR_KEYS] + sorted(fp.values.items())
+    return hashlib.sha1(repr(items).encode()).hexdigest()
+
+
+def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
+    """The reduced tractor body for tractor parameters ``p`` and flexible-body parameters ``fp`` (a
+    :class:`mbs.params.Params`, a file path, or None for data/flexible/tractor_body.toml); ``n_modes``
+    overrides ``reduction.modes_count``. Built once per parameter set (and process)."""
+    if not isinstance(fp, P.Params):
+        fp = load_params(fp)
+    if n_modes is not None:
+        fp = fp.with_overrides({"reduction.modes_count": n_modes}, SCHEMA)
+    key = cache_key(p, fp)
+    if key not in _CACHE:
+        from threadpoolctl import threadpool_limits
+        with threadpool_limits(1):          # one BLAS thread: faster on a busy 2-core machine (pyproject note)
+            _CACHE[key] = _build(p, fp)
+    return _CACHE[key]
+
+
+def _build(p, fp) -> ReducedBody:
+    t0 = time.perf_counter()
+    boxes = parts(p, fp)
+    pts = attachment_points(p)
+    kinds = {name: interface_of(name, fp) for name in pts}
+    exact = [pts[n] for n in BUSHINGS]                       # their sensors sit on a mesh node
+    preferred = [pts[n] for n in pts if n not in BUSHINGS]
+    try:
+        sm = voxel_mesh(boxes, fp["mesh.element_size_m"], fp["mesh.min_spacing_m"], exact, preferred)
+    except InputError as exc:
+        raise InputError(f"{fp.path}: {exc}") from None
+    masses, details, node_sets = calibrate_nonstructural(fp, sm, boxes, p["body.mass_kg"], p["body.cg_x_m"],
+                                                         p["body.cg_z_m"])
+    t1 = time.perf_counter()
+    K, M = assemble(sm, element_density(sm, boxes, masses))
+    M = (M + lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
+    t2 = time.perf_counter()
+    R = fp["reduction.interface_radius_m"]
+    attachments, members = {}, {}
+    for name, point in pts.items():
+        iface = kinds[name][0]
+        nodes = sm.nodes_within(point, R)
+        if len(nodes) < 4:
+            raise InputError(f"{fp.path}: reduction.interface_radius_m: only {len(nodes)} mesh node(s) within "
+                             f"{R:g} m of attachment '{name}' at {list(point)}: is the point inside a part?")
+        w = centred_weights(sm.nodes[nodes], point, f"{fp.path}: reduction.interface_radius_m: attachment '{name}'")
+        attachments[name] = Attachment(name, point, iface, nodes, w)
+        members.setdefault(iface, []).append(name)
+    interfaces = []
+    for iface, names in members.items():
+        _, coupling, n_masters = kinds[names[0]]
+        if len(names) == 1:
+            a = attachments[names[0]]
+            interfaces.append(Interface(iface, coupling, n_masters, a.nodes, a.weights, a.point))
+            continue
+        nodes = np.unique(np.concatenate([attachments[n].nodes for n in names]))
+        centre = np.mean([attachments[n].point for n in names], axis=0)
+        w = centred_weights(sm.nodes[nodes], centre, f"interface '{iface}'")
+        interfaces.append(Interface(iface, coupling, n_masters, nodes, w, centre))
+    red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), reference_interface(fp))
+    t3 = time.perf_counter()
+    body = ReducedBody("tractor body", sm.nodes, K, M, red, interfaces, attachments,
+                       damping_ratio=fp["reduction.damping_ratio"], surface_quads=sm.surface_quads())
+    body.cms()                                      # the FFRF matrices, once
+    t4 = time.perf_counter()
+    body.info = {
+        "nonstructural": details, "n_nodes": sm.n_nodes, "n_elements": int(sm.hexes.shape[1]),
+        "n_dof": 3 * sm.n_nodes, "parts": [b.name for b in boxes],
+        "part_mass_kg": {b.name: float((sm.element_volumes() * b.material.density_kg_m3)[sm.part == i].sum())
+                         for i, b in enumerate(boxes)},
+        "timings_s": {"mesh_and_calibration": t1 - t0, "assembly": t2 - t1, "reduction": t3 - t2,
+                      **{f"reduction.{k}": v for k, v in red.timings_s.items()}, "ffrf_matrices": t4 - t3,
+                      "total": t4 - t0},
+        "rigid_body": {"mass_kg": p["body.mass_kg"], "cg_x_m": p["body.cg_x_m"], "cg_z_m": p["body.cg_z_m"],
+                       "inertia_kg_m2": [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
+                                         p["body.yaw_inertia_kg_m2"]]},
+        "mesh": sm}
+    return body
