@@ -4,11 +4,10 @@
   their interfaces, the front axle as a rigid body on a revolute joint): degree-of-freedom count, static
   solve, linearisation (mbs.solver.linearise), free decay with generalized-alpha, real-time factor for
   several mode counts.
-- ``tractor``: the full tractor of mbs.models.tractor with its rigid body swapped for the flexible one for
-  this process only (the templates are patched in memory, no file is changed): ride over the bump track,
-  real-time factor against the rigid model.
+- ``tractor``: the full tractor over the bump track with the rigid body and with the flexible one
+  (``--set body=flexible``) for each mode count, in the same process: real-time factors side by side.
 
-Run: python bench/flexible_body.py [demo|tractor|all] [--modes 8 12 16] [--duration S]   (prints JSON)
+Run: python bench/flexible_body.py [demo|tractor|all] [--modes 8 12 16] [--duration S] [--step S]  (prints JSON)
 """
 
 from __future__ import annotations
@@ -108,119 +107,30 @@ def demo(n_modes: int, end_time_s: float = 2.0, h: float = 2e-3, timers: bool = 
 
 
 # --------------------------------------------------------------------------------------------------
-# the full tractor with the flexible body, patched in memory
+# the full tractor with the flexible body (--set body=flexible), beside the rigid tractor
 # --------------------------------------------------------------------------------------------------
-def tractor(n_modes: int | None, duration: float) -> dict:
+def tractor(n_modes: int | None, duration: float, time_step_s: float | None = None) -> dict:
+    """The bump track with the rigid body (``n_modes`` None) or the flexible one with ``n_modes``
+    fixed-interface modes, at the tractor's default step or ``time_step_s``."""
     from mbs import runs
     from mbs.analysis.ride import ride
-    from mbs.model import Channel
     from mbs.models import tractor as T
-    from mbs.models.tractor import assembly as A
-    from mbs.models.tractor import chassis
 
-    p = runs.params("tractor")
-    rd = runs.road("bump-track")
-    if n_modes is None:
-        m = T.build(p, rd, duration)
-        r = ride(m, T.solver_settings(p, duration))
-        return {"body": "rigid", "wall_s": round(r.wall_time_s, 2), "real_time_factor": round(duration / r.wall_time_s, 2),
-                **_rms(r.channels)}
-
-    red = FB.build(p, n_modes=n_modes)
-    state = {}
-
-    class FlexAssembly(A.Assembly):
-        def _route(self, global_position):
-            flex = state["flex"]
-            try:
-                return flex.attachment_at(global_position), None
-            except Exception:
-                pos = np.asarray(global_position, float)       # a point of a rear wheel (tyre contact)
-                for side in ("left", "right"):
-                    c = flex.body.attachment(f"rear wheel {side}").point
-                    if np.linalg.norm(pos - c) <= c[2] + 1e-6:
-                        return None, f"rear wheel {side}"
-                raise
-
-        def marker(self, body_name, global_position):
-            if body_name != "tractor body":
-                return super().marker(body_name, global_position)
-            name, wheel = self._route(global_position)
-            return state["flex"].marker(name) if name else super().marker(wheel, global_position)
-
-        def rigid_marker(self, body_name, global_position):
-            if body_name != "tractor body":
-                return super().rigid_marker(body_name, global_position)
-            name, wheel = self._route(global_position)
-            return state["flex"].rigid_marker(name) if name else super().rigid_marker(wheel, global_position)
-
-    def flexible_chassis(asm, p):
-        flex = FlexibleBody(asm.mbs, red)
-        state["flex"] = flex
-        asm.bodies["tractor body"] = (flex.object, flex.com)
-        for side in ("left", "right"):
-            c = flex.body.attachment(f"rear wheel {side}").point
-            b, com = fixed_rigid_part(asm.mbs, flex, f"rear wheel {side}", f"rear wheel {side}",
-                                      [cylinder_part(p["rear_wheel.mass_kg"], c[2], REAR_TYRE_WIDTH_M, c)])
-            asm.bodies[f"rear wheel {side}"] = (b, com)
-            asm.points[f"rear wheel {side}"] = list(c)
-
-    original_revolute = exu.MainSystem.CreateRevoluteJoint
-
-    def revolute(mbs, name="", itemNumbers=None, position=None, axis=None, **kw):
-        flex = state.get("flex")
-        if flex is None or itemNumbers[0] != flex.object:
-            return original_revolute(mbs, name=name, itemNumbers=itemNumbers, position=position, axis=axis, **kw)
-        if not np.allclose(axis, [1, 0, 0]):
-            raise NotImplementedError("only revolute joints about x are patched")
-        other = itemNumbers[1]
-        ref = mbs.GetObjectOutputBody(other, exu.OutputVariableType.Position, localPosition=[0, 0, 0],
-                                      configuration=exu.ConfigurationType.Reference)
-        mo = mbs.AddMarker(MarkerBodyRigid(bodyNumber=other, localPosition=list(np.asarray(position) - ref)))
-        return mbs.AddObject(ObjectJointGeneric(name=name, markerNumbers=[flex.rigid_marker_at(position), mo],
-                                                constrainedAxes=[1, 1, 1, 0, 1, 1]))
-
-    def sensors(asm, p):
-        """T._sensors with the body's channels from the flexible body (same names and components)."""
-        flex, out = state["flex"], []
-        OV = exu.OutputVariableType
-
-        def vertical(name, body_name, point):
-            if body_name == "tractor body":
-                for unit, s in flex.vertical_sensors(flex.attachment_at(point)).items():
-                    out.append(Channel(f"{name}_{unit}", s, 2, relative_to_static=unit == "z_m"))
-                return
-            b, com = asm.bodies[body_name]
-            for ov, unit, rel in ((OV.Displacement, "z_m", True), (OV.Acceleration, "az_m_s2", False)):
-                s = asm.mbs.AddSensor(exu.itemInterface.SensorBody(bodyNumber=b, localPosition=list(np.asarray(point) - com),
-                                                                   outputVariableType=ov, storeInternal=True))
-                out.append(Channel(f"{name}_{unit}", s, 2, relative_to_static=rel))
-
-        for mount in T.MOUNTS:
-            key = mount.replace(" ", "_").replace("-", "_")
-            point = asm.points["rear spring-damper body " + mount.split()[-1]] if "rear" in mount else asm.points[mount]
-            vertical(f"body_{key}", "tractor body", point)
-            vertical(f"cabin_{key}", "cabin", asm.points[mount])
-        vertical("cabin_floor", "cabin", [p["cabin.floor_sensor_x_m"], 0.0, p["cabin.floor_z_m"]])
-        vertical("seat", "seat", asm.points["seat"])
-        vertical("driver", "driver", asm.points["driver"])
-        return out
-
-    saved = {"assembly": T.Assembly, "chassis": chassis.build, "sensors": T._sensors}
-    try:
-        T.Assembly, chassis.build, T._sensors = FlexAssembly, flexible_chassis, sensors
-        exu.MainSystem.CreateRevoluteJoint = revolute
-        m = T.build(p, rd, duration)
-    finally:
-        T.Assembly, chassis.build, T._sensors = saved["assembly"], saved["chassis"], saved["sensors"]
-        exu.MainSystem.CreateRevoluteJoint = original_revolute
+    ov = {} if time_step_s is None else {"solver.time_step_s": time_step_s}
+    if n_modes is not None:
+        ov.update({"body": "flexible", "body.flexible.reduction.modes_count": n_modes})
+    p = runs.params("tractor", ov)
+    t0 = time.perf_counter()
+    m = T.build(p, runs.road("bump-track"), duration)
+    t_build = time.perf_counter() - t0
     dof = solver.degree_of_freedom(m.mbs)
-    s = T.solver_settings(p, duration)
-    s.timeIntegration.newton.absoluteTolerance = ABSOLUTE_TOLERANCE
-    r = ride(m, s)
-    ch = r.channels
-    return {"body": "flexible", "modes": n_modes, "reduced_coordinates": red.n_coordinates, "dof": dof,
-            "wall_s": round(r.wall_time_s, 2), "real_time_factor": round(duration / r.wall_time_s, 2), **_rms(ch)}
+    r = ride(m, T.solver_settings(p, duration))
+    out = {"body": "rigid" if n_modes is None else "flexible", "modes": n_modes, "dof": dof["dof"],
+           "redundant_constraints": dof["redundant_constraints"], "time_step_s": p["solver.time_step_s"],
+           "build_s": round(t_build, 2), "wall_s": round(r.wall_time_s, 2),
+           "real_time_factor": round(duration / r.wall_time_s, 2), **_rms(r.channels)}
+    runs.release(m)
+    return out
 
 
 def _rms(ch):
@@ -232,13 +142,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("what", nargs="?", default="all", choices=("demo", "tractor", "all"))
     ap.add_argument("--modes", type=int, nargs="+", default=[8, 12, 16])
-    ap.add_argument("--duration", type=float, default=10.0, help="tractor: simulated time in s")
+    ap.add_argument("--duration", type=float, default=29.5, help="tractor: simulated time in s (the bump track)")
+    ap.add_argument("--step", type=float, help="tractor: time step in s (default: the tractor's, 2 ms)")
     a = ap.parse_args()
     out = {}
     if a.what in ("demo", "all"):
         out["demo"] = [demo(n) for n in a.modes]
     if a.what in ("tractor", "all"):
-        out["tractor"] = [tractor(None, a.duration)] + [tractor(n, a.duration) for n in a.modes]
+        out["tractor"] = [tractor(None, a.duration, a.step)] + [tractor(n, a.duration, a.step) for n in a.modes]
         out["tractor_simulated_s"] = a.duration
     print(json.dumps(out, indent=1))
 

@@ -148,8 +148,11 @@ def cmd_validate(args) -> int:
 def cmd_report(args) -> int:
     from mbs.report import build_report
     try:
+        overrides = parse_set_options(args.set)
+        if overrides:
+            models.load_params("tractor", overrides=overrides)      # a bad key or value fails before any run
         index = build_report(args.out, quick=args.quick, workers=args.workers, scheduler=args.scheduler,
-                             resume=args.resume)
+                             resume=args.resume, overrides=overrides)
     except (ImportError, ConnectionError, OSError) as exc:
         if args.scheduler is None or isinstance(exc, InputError):
             raise
@@ -231,6 +234,8 @@ def parser() -> argparse.ArgumentParser:
                     help='run the study cases on this Dask scheduler, e.g. tcp://host:8786 (pip install "tractor-ride[dask]")')
     sp.add_argument("--workers", type=int, metavar="N",
                     help="local worker processes for the studies (default: all cores; not used with --scheduler)")
+    sp.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                    help="tractor parameter for every tractor section, e.g. --set body=flexible (repeatable)")
     sp.add_argument("--no-resume", dest="resume", action="store_false",
                     help="run every study case again instead of loading the stored results in DIR/_runs")
     sp.set_defaults(func=cmd_report)

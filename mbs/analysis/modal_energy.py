@@ -82,10 +82,21 @@ def element_matrices(model, s) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 
 def _body_blocks(model):
-    """body name -> (ODE2 indices of its node, mass, principal inertias) for rigid bodies and mass points."""
+    """body name -> (ODE2 indices of its node, mass, principal inertias) for rigid bodies and mass points;
+    a flexible body (``model.flexible``) -> (frame indices, mass, inertia, modal indices, centre of mass
+    relative to the frame origin)."""
     mbs = model.mbs
+    flexible = getattr(model, "flexible", {}) or {}
     out = {}
     for name, (b, _) in model.bodies.items():
+        if name in flexible:
+            flex = flexible[name]
+            i0 = mbs.GetNodeODE2Index(flex.node_rigid)
+            j0 = mbs.GetNodeODE2Index(flex.node_modal)
+            inertia = np.diag(np.asarray(flex.body.inertia_kg_m2(), float))
+            out[name] = (np.arange(i0, i0 + 7), flex.mass_kg, inertia,
+                         np.arange(j0, j0 + flex.body.n_coordinates), flex.com - flex.body.origin)
+            continue
         obj = mbs.GetObject(b)
         n = obj["nodeNumber"]
         i0 = mbs.GetNodeODE2Index(n)
@@ -96,11 +107,24 @@ def _body_blocks(model):
 
 
 def _body_motion(phi_full, blocks):
-    """Kinetic energy per body and axis of a mode shape (rotations from the Euler-parameter vector part)."""
+    """Kinetic energy per body and axis of a mode shape (rotations from the Euler-parameter vector part).
+
+    A flexible body's frame motion is taken to its centre of mass (rigid-body axes as for a rigid body) and
+    its modal coordinates (mass-normalised modes) give one more axis, 'elastic'; the coupling between the
+    two is left out, which is good enough to name a mode."""
     e = {}
-    for name, (idx, mass, inertia) in blocks.items():
+    for name, block in blocks.items():
+        idx, mass, inertia = block[:3]
         v = phi_full[idx]
         parts = dict.fromkeys(AXES, 0.0)
+        if len(block) == 5:
+            theta = 2 * v[4:7]
+            u = v[:3] + np.cross(theta, block[4])
+            parts.update({ax: 0.5 * mass * abs(u[k]) ** 2 for k, ax in enumerate(AXES[:3])})
+            parts.update({ax: 0.5 * inertia[k] * abs(theta[k]) ** 2 for k, ax in enumerate(AXES[3:])})
+            parts["elastic"] = 0.5 * float(np.sum(np.abs(phi_full[block[3]]) ** 2))
+            e[name] = parts
+            continue
         for k, ax in enumerate(AXES[:3]):
             parts[ax] = 0.5 * mass * abs(v[k]) ** 2
         if len(idx) == 7:   # Euler parameters: small rotation = 2 x vector part about the unrotated reference

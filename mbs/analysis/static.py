@@ -13,6 +13,8 @@ def total_mass_kg(mbs) -> float:
         o = mbs.GetObject(i)
         if "nodeNumber" in o and ("mass" in o or "physicsMass" in o):
             m += float(o.get("physicsMass", o.get("mass")))
+        elif o["objectType"] == "FFRFreducedOrder":       # a flexible body: its total mass
+            m += float(o["mass"])
     return m
 
 

@@ -147,9 +147,14 @@ def grid_lines(lo: float, hi: float, required, size: float, min_gap: float, exac
     return np.array(out)
 
 
-def voxel_mesh(parts: list[Box], size: float, min_gap: float, points=(), preferred=()) -> SolidMesh:
+def voxel_mesh(parts: list[Box], size: float, min_gap: float, points=(), preferred=(),
+               mirror_y: bool = False) -> SolidMesh:
     """Hexahedral mesh of the union of ``parts`` with grid lines through every coordinate of ``points`` (so
-    that a point inside the material is a mesh node) and, where possible, of ``preferred``."""
+    that a point inside the material is a mesh node) and, where possible, of ``preferred``.
+
+    ``mirror_y``: every y grid line also at -y, so that a structure symmetric about y = 0 gets a symmetric
+    mesh even where one part (a lug on one side) is not: a left-right difference then comes from the
+    structure, not from the grid."""
     from skfem import MeshHex
 
     if not parts:
@@ -158,8 +163,13 @@ def voxel_mesh(parts: list[Box], size: float, min_gap: float, points=(), preferr
     pref = np.asarray(preferred, float).reshape(-1, 3)
     lo = np.min([p.lo for p in parts], axis=0)
     hi = np.max([p.hi for p in parts], axis=0)
-    axes = [grid_lines(lo[a], hi[a], [f for p in parts for f in p.faces(a)], size, min_gap, pts[:, a], pref[:, a])
-            for a in range(3)]
+    faces = [[f for p in parts for f in p.faces(a)] for a in range(3)]
+    if mirror_y:
+        lo[1], hi[1] = -max(-lo[1], hi[1]), max(-lo[1], hi[1])
+        faces[1] = faces[1] + [-f for f in faces[1]]
+        pts = np.vstack([pts, pts * [1.0, -1.0, 1.0]])
+        pref = np.vstack([pref, pref * [1.0, -1.0, 1.0]])
+    axes = [grid_lines(lo[a], hi[a], faces[a], size, min_gap, pts[:, a], pref[:, a]) for a in range(3)]
     full = MeshHex.init_tensor(*axes)
     centres = full.p[:, full.t].mean(axis=1).T
     part = np.full(centres.shape[0], -1)

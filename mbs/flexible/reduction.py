@@ -231,8 +231,11 @@ def coordinates(n: int, nodes_xyz, interfaces: list[Interface]) -> Coordinates:
 
 def factorise(A):
     """Sparse LU of a symmetric positive definite matrix (SuperLU, minimum-degree ordering of A + A^T in
-    symmetric mode: 3-5x faster and less fill than the default column ordering on solid FE matrices)."""
-    return spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    symmetric mode: 3-5x faster and less fill than the default column ordering on solid FE matrices).
+    Diagonal pivots only (an SPD matrix needs no pivoting): with thin-walled bricks SuperLU's default
+    threshold pivoting leaves the diagonal, loses the ordering and took 60x as long on the cabin."""
+    return spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                     options={"SymmetricMode": True})
 
 
 @dataclass

@@ -42,4 +42,26 @@ def load_params(name: str, path: str | Path | None = None, overrides=None, varia
         if not v.suffix:
             v = DATA_DIR / "variants" / f"{name}_{variant.replace('-', '_')}.toml"
         p = P.apply_variant(p, v, mod.SCHEMA)
-    return p.with_overrides(overrides or {}, mod.SCHEMA)
+    aliases = getattr(mod, "ALIASES", {})
+    overrides = {aliases.get(k, k): v for k, v in (overrides or {}).items()}
+    sub = getattr(mod, "SUBFILE_PREFIXES", {})       # e.g. 'body.flexible.' -> the flexible body's schema
+    own = {k: v for k, v in overrides.items() if not k.startswith(tuple(sub))}
+    p = p.with_overrides(own, mod.SCHEMA)
+    extra = {k: v for k, v in overrides.items() if k not in own}
+    if not extra:
+        return p
+    values, applied = dict(p.values), dict(p.overrides)
+    for key, raw in extra.items():
+        prefix = next(pre for pre in sub if key.startswith(pre))
+        schema = import_module(sub[prefix]).SCHEMA
+        inner = key[len(prefix):]
+        if inner not in schema:
+            raise InputError(f"--set {key}: '{inner}' is not a key of the property file in "
+                             f"{prefix.rstrip('.')}_properties (known: {', '.join(sorted(schema))})")
+        values[key] = applied[key] = P._check_value(f"--set {key}", raw, schema[inner])
+    return P.Params(p.model, values, p.sources, p.path, applied)
+
+
+def subfile_overrides(p: P.Params, prefix: str) -> dict:
+    """The ``--set`` overrides aimed at a property file a model refers to (``prefix`` like 'body.flexible.')."""
+    return {k[len(prefix):]: v for k, v in p.overrides.items() if k.startswith(prefix)}

@@ -21,8 +21,8 @@ def paper_table6() -> list[dict]:
         return tomllib.load(fh)["mode"]
 
 
-def statics(out: Path) -> str:
-    st = runs.static("tractor")
+def statics(out: Path, ov=None) -> str:
+    st = runs.static("tractor", ov)
     rows = [[k.replace("_", " "), v, 100 * v / st["total_weight_N"]] for k, v in st["tyre_loads_N"].items()]
     rows.append(["sum", st["tyre_load_sum_N"], 100 * st["tyre_load_sum_N"] / st["total_weight_N"]])
     style.write_csv(out / "tractor_static.csv", ["tyre", "load_N", "share_pct"], rows)
@@ -30,10 +30,10 @@ def statics(out: Path) -> str:
             + style.markdown_table(["tyre", "static load [N]", "share of weight [%]"], rows))
 
 
-def layouts() -> str:
+def layouts(ov=None) -> str:
     rows = []
     for layout in ("redundancy-free", "paper"):
-        r = runs.modal("tractor", {"front_axle.joint_layout": layout})
+        r = runs.modal("tractor", dict(ov or {}, **{"front_axle.joint_layout": layout}))
         rows.append([layout, r.dof, r.redundant_constraints, ", ".join(f"{m.frequency_hz:.2f}" for m in r.modes[:6])])
     return style.markdown_table(["front-axle joints", "DOF", "redundant constraints", "first modes [Hz]"], rows) + (
         "\n\nThe paper's four revolute joints per side carry 6 redundant constraints (the paper says so too) and "
@@ -41,8 +41,8 @@ def layouts() -> str:
         "joints and a point-on-line) has none and gives the same modes to 1e-6 (tests/test_tractor.py).")
 
 
-def modal_table(out: Path) -> str:
-    res = runs.modal("tractor")
+def modal_table(out: Path, ov=None) -> str:
+    res = runs.modal("tractor", ov)
     paper = paper_table6()
     n = max(len(res.modes), len(paper))
     rows = []
@@ -68,8 +68,8 @@ def modal_table(out: Path) -> str:
             "is in docs/tractor.md.")
 
 
-def bump_run(out: Path, quick: bool) -> str:
-    res, p, rd = runs.ride("tractor", "bump-track", duration_s=12.0 if quick else None)
+def bump_run(out: Path, quick: bool, ov=None) -> str:
+    res, p, rd = runs.ride("tractor", "bump-track", duration_s=12.0 if quick else None, overrides=ov)
     t = res.time_s
     fig, axes = style.figure(3, 1, height_in=6.5, sharex=True)
     for label, key in MOUNT_CHANNELS:
@@ -90,7 +90,8 @@ def bump_run(out: Path, quick: bool) -> str:
             "real time.\n\n" + style.markdown_table(["channel", "peak |a_z| [m/s2]"], peaks))
 
 
-def section(out: Path, quick: bool) -> str:
-    return "\n\n".join(["### Static equilibrium", statics(out), "### Front-axle joint layouts", layouts(),
-                        "### Modal analysis beside the paper's Table 6", modal_table(out),
-                        "### Bump-track run", bump_run(out, quick)])
+def section(out: Path, quick: bool, overrides: dict | None = None) -> str:
+    ov = overrides or {}
+    return "\n\n".join(["### Static equilibrium", statics(out, ov), "### Front-axle joint layouts", layouts(ov),
+                        "### Modal analysis beside the paper's Table 6", modal_table(out, ov),
+                        "### Bump-track run", bump_run(out, quick, ov)])

@@ -16,9 +16,10 @@ MOUNT_LABELS = {"front_bushing_left": "left front bushing", "front_bushing_right
                 "rear_spring_damper_left": "left spring-damper", "rear_spring_damper_right": "right spring-damper"}
 
 
-def run(quick: bool, study: dict | None, out: Path) -> dict[str, dict]:
+def run(quick: bool, study: dict | None, out: Path, overrides: dict | None = None) -> dict[str, dict]:
     st = study or {"out_dir": out / "_runs"}
-    cases = [Case(c["id"], "mbs.studies.tractor_rides:run_case", {"case": c}) for c in R.cases(quick)]
+    cases = [Case(c["id"], "mbs.studies.tractor_rides:run_case",
+                  {"case": dict(c, overrides=dict(overrides or {}, **c["overrides"]))}) for c in R.cases(quick)]
     return run_study("tractor-rides" + ("-quick" if quick else ""), cases, st["out_dir"],
                      workers=st.get("workers"), scheduler=st.get("scheduler"), resume=st.get("resume", True))
 
@@ -123,8 +124,8 @@ def speed_figure(out, res) -> str:
     return "![speed profile](tractor_speed_profile.png)"
 
 
-def section(out: Path, quick: bool, study: dict | None = None) -> str:
-    res = run(quick, study, out)
+def section(out: Path, quick: bool, study: dict | None = None, overrides: dict | None = None) -> str:
+    res = run(quick, study, out, overrides)
     base = res["rough"]
     parts = []
     note = (" Levels on the surrogate are not comparable with ISO 5008 measurements; give the official "

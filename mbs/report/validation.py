@@ -7,7 +7,8 @@ from pathlib import Path
 from mbs.models import DATA_DIR
 
 
-def section(out: Path, quick: bool) -> str:
+def section(out: Path, quick: bool, overrides: dict | None = None) -> str:
+    """``overrides``: tractor parameters, applied to the tractor's cases."""
     from validation import cases
     from validation.validate import run_validation, write_validation
     parts = []
@@ -15,7 +16,8 @@ def section(out: Path, quick: bool) -> str:
         case = cases.load(name)
         if not case.example_measured or (quick and not case.in_quick_report):
             continue
-        res = run_validation(case, DATA_DIR.parent / case.example_measured)
+        res = run_validation(case, DATA_DIR.parent / case.example_measured,
+                             overrides if case.model == "tractor" else None)
         target = write_validation(res, Path(out) / "validation" / name)
         rel = target.relative_to(out)
         parts.append(f"### {name}\n\n{case.description}. Measured: `{case.example_measured}` "

@@ -37,9 +37,8 @@ QUICK_TRACK_S = 9.0          # --quick: the first seconds of the rough track onl
 DECIMATE = 5                 # stored time histories at 200 Hz (spectra are computed at the full rate)
 
 
-def settings(path=STUDY_FILE) -> dict:
-    """The study file as ``{"section.key": value}``; every entry must be a ``{value, source}`` table."""
-    path = Path(path)
+def read_study_file(path) -> dict:
+    """A study file as ``{"section.key": value}``; every entry must be a ``{value, source}`` table."""
     try:
         with open(path, "rb") as fh:
             doc = tomllib.load(fh)
@@ -51,6 +50,13 @@ def settings(path=STUDY_FILE) -> dict:
             if not (isinstance(entry, dict) and "value" in entry and str(entry.get("source", "")).strip()):
                 raise InputError(f"{path}: [{section}] {key}: expected {{ value = ..., source = \"...\" }}")
             out[f"{section}.{key}"] = entry["value"]
+    return out
+
+
+def settings(path=STUDY_FILE) -> dict:
+    """The study file as ``{"section.key": value}``; every entry must be a ``{value, source}`` table."""
+    path = Path(path)
+    out = read_study_file(path)
     for key in ("rough.speed_km_h", "smooth.speed_km_h", "rough.run_out_s", "smooth.run_out_s",
                 "comfort.exposure_h", "comfort.f_min_Hz", "comfort.f_max_Hz", "comfort.time_step_s",
                 "speed_profile.duration_s"):

@@ -16,13 +16,19 @@ from mbs.force_elements import MODES, ElementSet
 from mbs.model import Channel, Model
 from mbs.models.tractor import cabin, chassis, front_axle, seat, tyres
 from mbs.models.tractor.assembly import Assembly
-from mbs.models.tractor.schema import SCHEMA
+from mbs.models.tractor.schema import ALIASES, SCHEMA, SUBFILE_PREFIXES  # noqa: F401  (used by models.load_params)
 
 NAME = "tractor"
 PARAM_FILE = "tractor.toml"
 DOF_NAMES: tuple[str, ...] = ()       # modes are described by body motions and element energies
 G = 9.81
+FLEXIBLE_ABSOLUTE_TOLERANCE = 1e-8
 MOUNTS = ("front bushing left", "front bushing right", "rear spring-damper left", "rear spring-damper right")
+
+
+def is_flexible(p) -> bool:
+    """True when the tractor body or the cabin is a flexible (FE) body."""
+    return p["body.structure"] == "flexible" or p["cabin.structure"] == "flexible"
 
 
 def speed_m_s(p) -> float:
@@ -98,22 +104,16 @@ def build(p: P.Params, road=None, end_time_s: float = 0.0, force_elements: str =
     m.elements = asm.elements
     m.bodies = asm.bodies
     m.points = asm.points
+    m.flexible = asm.flexible
     return m
 
 
 def _sensors(asm, p):
-    mbs = asm.mbs
-    OV = exu.OutputVariableType
-    II = exu.itemInterface
     out = []
 
     def vertical(name, body_name, point):
-        b, com = asm.bodies[body_name]
-        local = list(np.asarray(point) - com)
-        for ov, unit, rel in ((OV.Displacement, "z_m", True), (OV.Acceleration, "az_m_s2", False)):
-            s = mbs.AddSensor(II.SensorBody(bodyNumber=b, localPosition=local, outputVariableType=ov,
-                                            storeInternal=True))
-            out.append(Channel(f"{name}_{unit}", s, 2, relative_to_static=rel))
+        for unit, sensor in asm.vertical_sensors(body_name, point).items():
+            out.append(Channel(f"{name}_{unit}", sensor, 2, relative_to_static=unit == "z_m"))
 
     for mount in MOUNTS:
         key = mount.replace(" ", "_").replace("-", "_")
@@ -130,6 +130,10 @@ def solver_settings(p: P.Params, end_time_s: float = 1.0):
     s = solver.settings(time_step_s=p["solver.time_step_s"], end_time_s=end_time_s,
                         relative_tolerance=p["solver.newton_relative_tolerance_ratio"],
                         spectral_radius=p["solver.spectral_radius_ratio"])
+    if is_flexible(p):
+        # the FE body's residual at rest is round-off of about 1e-9 per coordinate: Newton's default absolute
+        # tolerance (1e-10) would cut the step again and again while the tractor stands still
+        s.timeIntegration.newton.absoluteTolerance = FLEXIBLE_ABSOLUTE_TOLERANCE
     if p["front_axle.joint_layout"] == "paper":
         # redundant constraints: only the dense solver that tolerates a singular Jacobian (EXUDYN-NOTES)
         s.linearSolver.solverType = exu.LinearSolverType.EigenDense

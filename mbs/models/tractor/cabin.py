@@ -8,6 +8,7 @@ import numpy as np
 from mbs import force_elements as fe
 from mbs.bodies import part, rod_part
 from mbs.curves import read_curve
+from mbs.models import subfile_overrides
 
 SIDES = (("left", 1.0), ("right", -1.0))
 G = 9.81
@@ -23,10 +24,17 @@ def rear_static_load_N(p) -> float:
 
 
 def build(asm, p):
+    """``cabin.structure``: 'rigid' (one rigid body) or 'flexible' (the reduced FE cab structure of
+    :mod:`.flexible_cabin`, whose interfaces sit at the points used below)."""
     mbs, el = asm.mbs, asm.elements
-    asm.body("cabin", [part(p["cabin.mass_kg"], [p["cabin.roll_inertia_kg_m2"], p["cabin.pitch_inertia_kg_m2"],
-                                                   p["cabin.yaw_inertia_kg_m2"]],
-                            [p["cabin.cg_x_m"], 0.0, p["cabin.cg_z_m"]])])
+    if p["cabin.structure"] == "flexible":
+        from mbs.models.tractor import flexible_cabin
+        fp = flexible_cabin.load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
+        asm.flexible_body("cabin", flexible_cabin.build(p, fp))
+    else:
+        asm.body("cabin", [part(p["cabin.mass_kg"], [p["cabin.roll_inertia_kg_m2"], p["cabin.pitch_inertia_kg_m2"],
+                                                       p["cabin.yaw_inertia_kg_m2"]],
+                                [p["cabin.cg_x_m"], 0.0, p["cabin.cg_z_m"]])])
     zm, ym = p["cabin.mount_z_m"], p["cabin.mount_y_m"]
 
     # front bushings: radial linear, axial (vertical) from its curve, linear damping

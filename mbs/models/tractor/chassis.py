@@ -1,8 +1,17 @@
-"""Chassis template: the rigid tractor body with the unsuspended rear axle and its wheels lumped in."""
+"""Chassis template: the tractor body with the unsuspended rear axle.
+
+- ``body.structure = rigid``: one rigid body with the rear wheels lumped in.
+- ``body.structure = flexible``: the Craig-Bampton reduced FE body of :mod:`.flexible_body` (castings,
+  cab consoles, non-structural masses; mass and centre of mass equal to the rigid body's), and the rear
+  wheels as rigid bodies locked to its 'rear wheel left/right' interfaces; the rear tyres act on them.
+"""
 
 from __future__ import annotations
 
+from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
+
 from mbs.bodies import cylinder_part, part
+from mbs.models import subfile_overrides
 from mbs.models.tractor.tyres import radius_m
 
 REAR_TYRE_WIDTH_M = 0.65   # 650/65R38: only its share of the wheel inertia depends on it
@@ -11,10 +20,24 @@ REAR_TYRE_WIDTH_M = 0.65   # 650/65R38: only its share of the wheel inertia depe
 def build(asm, p):
     r = radius_m(p, "rear")
     half = p["rear_wheel.track_m"] / 2
+    wheels = {"left": [0.0, half, r], "right": [0.0, -half, r]}
+    for side, c in wheels.items():
+        asm.points[f"rear wheel {side}"] = c
+    if p["body.structure"] == "flexible":
+        from mbs.models.tractor import flexible_body
+        reduced = flexible_body.build(p, flexible_body.load_params(p["body.flexible_properties"],
+                                                                   subfile_overrides(p, "body.flexible.")))
+        flex = asm.flexible_body("tractor body", reduced)
+        for side, c in wheels.items():
+            name = f"rear wheel {side}"
+            wheel = asm.body(name, [cylinder_part(p["rear_wheel.mass_kg"], r, REAR_TYRE_WIDTH_M, c)])
+            mw = asm.mbs.AddMarker(MarkerBodyRigid(bodyNumber=wheel, localPosition=asm.local(name, c)))
+            asm.mbs.AddObject(ObjectJointGeneric(name=f"{name} on axle", markerNumbers=[flex.rigid_marker_at(c), mw],
+                                                 constrainedAxes=[1] * 6))
+        return
     parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
                                       p["body.yaw_inertia_kg_m2"]], [p["body.cg_x_m"], 0.0, p["body.cg_z_m"]])]
-    for y in (half, -half):
-        parts.append(cylinder_part(p["rear_wheel.mass_kg"], r, REAR_TYRE_WIDTH_M, [0.0, y, r]))
+    for c in wheels.values():
+        parts.append(cylinder_part(p["rear_wheel.mass_kg"], r, REAR_TYRE_WIDTH_M, c))
     asm.body("tractor body", parts)
-    asm.points["rear wheel left"] = [0.0, half, r]
-    asm.points["rear wheel right"] = [0.0, -half, r]
+

@@ -31,10 +31,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 
 from mbs import params as P
 from mbs.errors import InputError
+from mbs.flexible import mass as NM
 from mbs.flexible.body import ReducedBody
 from mbs.flexible.mesh import Box, Material, assemble, voxel_mesh
 from mbs.flexible.reduction import Attachment, Interface, centred_weights, craig_bampton
@@ -47,7 +47,7 @@ _POS, _NN = P.POSITIVE, P.NONNEGATIVE
 
 _MATERIALS = ("cast_iron", "nodular_iron", "steel")
 SCHEMA = {
-    "mesh.element_size_m": _POS, "mesh.min_spacing_m": _POS,
+    "mesh.element_size_m": _POS, "mesh.min_spacing_m": _POS, "mesh.grid": P.choice("symmetric", "parts"),
     **{f"{m}.{k}": _POS for m in _MATERIALS for k in ("youngs_modulus_Pa", "poisson_ratio", "density_kg_m3")},
     "rear_axle_housing.half_length_m": _POS, "rear_axle_housing.half_width_m": _POS,
     "rear_axle_housing.bottom_z_m": _POS, "rear_axle_housing.top_z_m": _POS, "rear_axle_housing.wall_m": _POS,
@@ -63,7 +63,7 @@ SCHEMA = {
     "panhard_lug.half_section_m": _POS, "panhard_lug.top_margin_m": _POS,
     "nonstructural.engine_kg": _NN, "nonstructural.transmission_kg": _NN, "nonstructural.rear_axle_kg": _NN,
     "nonstructural.hood_kg": _NN, "nonstructural.tanks_kg": _NN, "nonstructural.hitch_kg": _NN,
-    "nonstructural.front_kg": _NN,
+    "nonstructural.front_kg": _NN, "nonstructural.tanks_side": P.choice("centre", "right", "left"),
     "reduction.modes_count": _POS, "reduction.interface_radius_m": _POS, "reduction.damping_ratio": _NN,
     "reduction.front_pivots": P.choice("RBE2", "RBE3"),
 }
@@ -248,90 +248,26 @@ SMEARED = {"engine": ("engine block",), "transmission": ("transmission housing",
 LUMPED = ("hood", "tanks", "hitch", "front")
 
 
-def _face_nodes(sm, axis, value, lo, hi):
-    """Nodes of the outer surface in the plane x[axis] = value within the box face lo..hi, and their share
-    of its area (tributary area: a quarter of each surface quad), so a lumped mass sits at the face's
-    centroid whatever the grid lines are."""
-    quads = sm.surface_quads()
-    x = sm.nodes[quads]                                    # nq x 4 x 3
-    sel = np.all(np.abs(x[:, :, axis] - value) < 1e-9, axis=1)
-    for a in range(3):
-        if a != axis:
-            sel &= np.all((x[:, :, a] >= lo[a] - 1e-9) & (x[:, :, a] <= hi[a] + 1e-9), axis=1)
-    q, xq = quads[sel], x[sel]
-    other = [a for a in range(3) if a != axis]
-    area = np.prod(xq[:, :, other].max(axis=1) - xq[:, :, other].min(axis=1), axis=1)
-    share = np.zeros(sm.n_nodes)
-    np.add.at(share, q.ravel(), np.repeat(area / 4, 4))
-    nodes = np.flatnonzero(share > 0)
-    return nodes, share[nodes] / share[nodes].sum()
-
-
-def _lumped_node_sets(sm, boxes):
+def _lumped_node_sets(sm, boxes, tanks_side="centre"):
     by = {b.name: b for b in boxes}
     eng, tr, rh, fs = by["engine block"], by["transmission housing"], by["rear axle housing"], by["front axle support"]
-    return {"hood": _face_nodes(sm, 2, eng.hi[2], eng.lo, eng.hi),          # hood, exhaust, air intake, radiator top
-            "tanks": _face_nodes(sm, 2, tr.hi[2], tr.lo, tr.hi),            # fuel and hydraulic oil tanks
-            "hitch": _face_nodes(sm, 0, rh.lo[0], rh.lo, rh.hi),            # three-point hitch, lift, drawbar
-            "front": _face_nodes(sm, 0, fs.hi[0], fs.lo, fs.hi)}            # radiator, front weight carrier
+    # fuel and hydraulic oil tanks: on the transmission top, or hung on its right or left side wall (a
+    # one-sided mass near a front cab bushing, as the paper suspects for its measured left-right difference)
+    tanks = {"centre": (2, tr.hi[2]), "right": (1, tr.lo[1]), "left": (1, tr.hi[1])}[tanks_side]
+    return {"hood": NM.face_nodes(sm, 2, eng.hi[2], eng.lo, eng.hi),          # hood, exhaust, air intake, radiator top
+            "tanks": NM.face_nodes(sm, tanks[0], tanks[1], tr.lo, tr.hi),
+            "hitch": NM.face_nodes(sm, 0, rh.lo[0], rh.lo, rh.hi),            # three-point hitch, lift, drawbar
+            "front": NM.face_nodes(sm, 0, fs.hi[0], fs.lo, fs.hi)}            # radiator, front weight carrier
 
 
 def calibrate_nonstructural(fp, sm, boxes, target_mass_kg, target_x_m, target_z_m):
     """Non-structural masses (kg per item) closest (relative least squares) to the file's nominal values
-    with total mass and centre of mass (x, z) equal to the targets. Returns (masses, nominal, details)."""
-    vol = sm.element_volumes()
-    rho = np.array([b.material.density_kg_m3 for b in boxes])[sm.part]
-    cen = sm.element_centres()
-    m_s = float((vol * rho).sum())
-    mom_s = (vol * rho) @ cen
-    names, cols, nominal = [], [], []
-    for item, part_names in SMEARED.items():
-        sel = np.isin(sm.part, [i for i, b in enumerate(boxes) if b.name in part_names])
-        c = (vol[sel] @ cen[sel]) / vol[sel].sum()
-        names.append(item), cols.append(c), nominal.append(fp[f"nonstructural.{item}_kg"])
-    node_sets = _lumped_node_sets(sm, boxes)
-    for item in LUMPED:
-        nodes, share = node_sets[item]
-        if len(nodes) == 0:
-            raise InputError(f"{fp.path}: nonstructural.{item}_kg: no mesh nodes to carry it")
-        names.append(item), cols.append(share @ sm.nodes[nodes]), nominal.append(fp[f"nonstructural.{item}_kg"])
-    C = np.array(cols)                                     # items x 3: centre of each item's mass
-    m0 = np.array(nominal, float)
-    A = np.vstack([np.ones(len(m0)), C[:, 0], C[:, 2]])    # mass, x-moment, z-moment
-    b = np.array([target_mass_kg - m_s, target_mass_kg * target_x_m - mom_s[0],
-                  target_mass_kg * target_z_m - mom_s[2]])
-    if b[0] <= 0:
-        raise InputError(f"{fp.path}: the structure alone ({m_s:.0f} kg) is heavier than body.mass_kg "
-                         f"({target_mass_kg:.0f} kg): make walls thinner or parts smaller")
-    W = np.diag(np.maximum(m0, 1.0) ** 2)                  # relative changes (items of nominal 0 kg: absolute)
-    m = m0 + W @ A.T @ np.linalg.solve(A @ W @ A.T, b - A @ m0)
-    if m.min() < 0:
-        bad = names[int(np.argmin(m))]
-        raise InputError(f"{fp.path}: the centre of mass ({target_x_m:g}, {target_z_m:g}) m cannot be reached "
-                         f"with non-negative non-structural masses (nonstructural.{bad}_kg would be {m.min():.0f} kg): "
-                         "adjust the nominal masses or the geometry")
-    details = {"structure_kg": m_s, "structure_com_m": list(mom_s / m_s),
-               "items": {n: {"nominal_kg": float(a), "calibrated_kg": float(c), "centre_m": list(map(float, x))}
-                         for n, a, c, x in zip(names, m0, m, C)}}
-    return dict(zip(names, m)), details, node_sets
-
-
-def element_density(sm, boxes, masses):
-    rho = np.array([b.material.density_kg_m3 for b in boxes])[sm.part].astype(float)
-    vol = sm.element_volumes()
-    for item, part_names in SMEARED.items():
-        sel = np.isin(sm.part, [i for i, b in enumerate(boxes) if b.name in part_names])
-        rho[sel] += masses[item] / vol[sel].sum()
-    return rho
-
-
-def lumped_mass_matrix(n_nodes, node_sets, masses):
-    d = np.zeros(3 * n_nodes)
-    for item in LUMPED:
-        nodes, share = node_sets[item]
-        for k in range(3):
-            d[3 * nodes + k] += masses[item] * share
-    return sp.diags(d).tocsr()
+    with total mass and centre of mass (x, z) equal to the targets (:func:`mbs.flexible.mass.calibrate`).
+    Returns (masses, details, node sets)."""
+    node_sets = _lumped_node_sets(sm, boxes, fp["nonstructural.tanks_side"])
+    masses, details = NM.calibrate(fp, sm, boxes, SMEARED, node_sets, target_mass_kg, target_x_m, target_z_m,
+                                   "body.mass_kg")
+    return masses, details, node_sets
 
 
 # --------------------------------------------------------------------------------------------------
@@ -344,6 +280,13 @@ _TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m
                  "front_axle.pivot_z_m", "tyre.rear_properties", "tyre.rear_pressure_bar", "tyre.model",
                  "tyre.damping_factor")
 _CACHE: dict[str, ReducedBody] = {}
+
+
+def rigid_equivalent(p, fp=None) -> dict:
+    """Overrides that give the rigid body the FE body's inertia about its centre of mass (principal values
+    on the diagonal; the products of inertia, below 2 % of them, are left out): the rigid twin against which
+    the flexible body's effect is measured. Mass and centre of mass (x, z) are equal already."""
+    return build(p, fp).rigid_inertia_overrides("body")
 
 
 def cache_key(p, fp) -> str:
@@ -375,14 +318,15 @@ def _build(p, fp) -> ReducedBody:
     exact = [pts[n] for n in BUSHINGS]                       # their sensors sit on a mesh node
     preferred = [pts[n] for n in pts if n not in BUSHINGS]
     try:
-        sm = voxel_mesh(boxes, fp["mesh.element_size_m"], fp["mesh.min_spacing_m"], exact, preferred)
+        sm = voxel_mesh(boxes, fp["mesh.element_size_m"], fp["mesh.min_spacing_m"], exact, preferred,
+                        mirror_y=fp["mesh.grid"] == "symmetric")
     except InputError as exc:
         raise InputError(f"{fp.path}: {exc}") from None
     masses, details, node_sets = calibrate_nonstructural(fp, sm, boxes, p["body.mass_kg"], p["body.cg_x_m"],
                                                          p["body.cg_z_m"])
     t1 = time.perf_counter()
-    K, M = assemble(sm, element_density(sm, boxes, masses))
-    M = (M + lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
+    K, M = assemble(sm, NM.element_density(sm, boxes, SMEARED, masses))
+    M = (M + NM.lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
     t2 = time.perf_counter()
     R = fp["reduction.interface_radius_m"]
     attachments, members = {}, {}

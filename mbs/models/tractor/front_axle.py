@@ -29,9 +29,7 @@ def build(asm, p):
     r, half = radius_m(p, "front"), p["front_wheel.track_m"] / 2
     m_axle, m_wb = p["front_axle.axle_body_mass_kg"], p["front_axle.wishbone_mass_kg"]
     asm.body("front axle body", [rod_part(m_axle, 2 * yi + 0.2, [xf, 0.0, zp], axis=1, radius_m=0.12)])
-    body, axle = asm.bodies["tractor body"][0], asm.bodies["front axle body"][0]
-    mbs.CreateRevoluteJoint(name="front axle pendulum", itemNumbers=[body, axle], position=[xf, 0.0, zp],
-                            axis=[1, 0, 0], show=False)
+    asm.joint("front axle pendulum", "tractor body", "front axle body", [xf, 0.0, zp])
     k, d = p["front_axle.spring_stiffness_N_per_m"], p["front_axle.spring_damping_N_s_per_m"]
     layout = p["front_axle.joint_layout"]
     for side, s in (("left", 1.0), ("right", -1.0)):
@@ -41,10 +39,9 @@ def build(asm, p):
         asm.body(hub, [part(p["front_axle.hub_mass_kg"], [0.3, 0.3, 0.3], [xf, s * half, r]),
                        cylinder_part(p["front_wheel.mass_kg"], r, FRONT_TYRE_WIDTH_M, [xf, s * half, r])])
         n = {name: asm.bodies[name][0] for name in (lw, uw, hub)}
-        mbs.CreateRevoluteJoint(name=f"{lw} pivot", itemNumbers=[body, n[lw]], position=[xf, s * yi, zl],
-                                axis=[1, 0, 0], show=False)
-        mbs.CreateRevoluteJoint(name=f"{uw} pivot", itemNumbers=[body, n[uw]], position=[xf, s * yi, zu],
-                                axis=[1, 0, 0], show=False)
+        # on the tractor body (rigid or flexible): through the assembly
+        asm.joint(f"{lw} pivot", "tractor body", lw, [xf, s * yi, zl])
+        asm.joint(f"{uw} pivot", "tractor body", uw, [xf, s * yi, zu])
         mbs.CreateRevoluteJoint(name=f"{hub} lower joint", itemNumbers=[n[lw], n[hub]], position=[xf, s * yo, zl],
                                 axis=[1, 0, 0], show=False)
         if layout == "paper":

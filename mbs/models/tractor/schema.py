@@ -7,6 +7,7 @@ _POS, _NN, _R, _F = P.POSITIVE, P.NONNEGATIVE, P.REAL, P.FILE
 SCHEMA = {
     "body.mass_kg": _POS, "body.cg_x_m": _R, "body.cg_z_m": _POS, "body.roll_inertia_kg_m2": _POS,
     "body.pitch_inertia_kg_m2": _POS, "body.yaw_inertia_kg_m2": _POS, "body.wheelbase_m": _POS,
+    "body.structure": P.choice("rigid", "flexible"), "body.flexible_properties": _F,
     "rear_wheel.mass_kg": _POS, "rear_wheel.track_m": _POS,
     "front_wheel.mass_kg": _POS, "front_wheel.track_m": _POS,
     "tyre.model": P.choice("enveloped", "point-follower"),
@@ -21,7 +22,8 @@ SCHEMA = {
     "cabin.mass_kg": _POS, "cabin.cg_x_m": _R, "cabin.cg_z_m": _POS, "cabin.roll_inertia_kg_m2": _POS,
     "cabin.pitch_inertia_kg_m2": _POS, "cabin.yaw_inertia_kg_m2": _POS, "cabin.front_mount_x_m": _R,
     "cabin.rear_mount_x_m": _R, "cabin.mount_y_m": _POS, "cabin.mount_z_m": _POS, "cabin.floor_sensor_x_m": _R,
-    "cabin.floor_z_m": _POS,
+    "cabin.floor_z_m": _POS, "cabin.structure": P.choice("rigid", "flexible"),
+    "cabin.flexible_properties": _F,
     "front_bushing.radial_stiffness_N_per_m": _POS, "front_bushing.radial_damping_N_s_per_m": _NN,
     "front_bushing.axial_damping_N_s_per_m": _NN, "front_bushing.axial_curve": _F,
     "front_bushing.damping_factor": _NN,
@@ -39,3 +41,10 @@ SCHEMA = {
     "ride.speed_km_h": _POS, "ride.lead_in_s": _NN,
     "solver.time_step_s": _POS, "solver.newton_relative_tolerance_ratio": _POS, "solver.spectral_radius_ratio": _POS,
 }
+
+# short forms for --set: ``--set body=flexible`` is ``--set body.structure=flexible``
+ALIASES = {"body": "body.structure", "cabin": "cabin.structure"}
+# --set keys with these prefixes go to the property file the model refers to, e.g.
+# ``--set body.flexible.reduction.modes_count=16`` or ``--set body.flexible.nonstructural.tanks_side=right``
+SUBFILE_PREFIXES = {"body.flexible.": "mbs.models.tractor.flexible_body",
+                    "cabin.flexible.": "mbs.models.tractor.flexible_cabin"}

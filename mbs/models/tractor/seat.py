@@ -21,11 +21,11 @@ def build(asm, p):
     asm.body("seat", [part(p["seat.mass_kg"], SEAT_INERTIA_KG_M2, [x, 0.0, zs])])
     asm.body("driver", [part(p["driver.mass_kg"], [p["driver.roll_inertia_kg_m2"], p["driver.pitch_inertia_kg_m2"],
                                                      p["driver.yaw_inertia_kg_m2"]], [x, 0.0, zd])])
-    cabin, seat, driver = (asm.bodies[n][0] for n in ("cabin", "seat", "driver"))
-    mbs.CreatePrismaticJoint(name="seat guide", itemNumbers=[cabin, seat], position=[x, 0.0, zs], axis=[0, 0, 1],
-                             show=False)
-    mbs.CreatePrismaticJoint(name="driver on cushion", itemNumbers=[seat, driver], position=[x, 0.0, zd],
-                             axis=[0, 0, 1], show=False)
+    # the seat guide sits on the cabin floor (on a flexible cabin: its 'seat base' interface); the position
+    # along the free z axis does not matter to a prismatic joint between rigid bodies
+    guide = [x, 0.0, zf] if "cabin" in asm.flexible else [x, 0.0, zs]
+    asm.joint("seat guide", "cabin", "seat", guide, axis=(0.0, 0.0, 1.0), kind="prismatic")
+    asm.joint("driver on cushion", "seat", "driver", [x, 0.0, zd], axis=(0.0, 0.0, 1.0), kind="prismatic")
     # levelled air spring: carries seat and driver at its ride height; the curve gives the change
     preload = (p["seat.mass_kg"] + p["driver.mass_kg"]) * G
     fe.strut(mbs, el, "seat suspension", [asm.marker("cabin", [x, 0.0, zf]), asm.marker("seat", [x, 0.0, zs])],

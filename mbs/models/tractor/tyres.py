@@ -86,7 +86,8 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
         centre = np.array(asm.points[f"{axle} wheel {side}"])
         load = axle_loads_N[axle] / 2
         delta = tyre.static_deflection(load)
-        owner = "tractor body" if axle == "rear" else f"wheel hub {side}"
+        owner = f"wheel hub {side}" if axle == "front" else (
+            f"rear wheel {side}" if f"rear wheel {side}" in asm.bodies else "tractor body")   # flexible body: own wheels
         x_road0 = kin["x_front0_m"] - (0.0 if axle == "front" else p["body.wheelbase_m"])
         x_range = None
         if road is None:

@@ -1,0 +1,337 @@
+"""Report section: the tractor with a rigid against a flexible (FE, Craig-Bampton, floating-frame) body.
+
+Modal tables side by side, mode-count convergence, the bump run at the four mounts overlaid with the
+validation module's metrics between the two, a one-sided tank mass (the paper's suspected cause of its
+left-right difference), the ISO 5008 rough-track spectra, and a conclusion written from the numbers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mbs.report import style
+from mbs.report.tractor_studies import MOUNT_LABELS, _band_axis
+from mbs.studies import tractor_flexible as S
+from mbs.studies.runner import Case, run_study
+
+CHANNEL_LABELS = {**{f"body_{k}": f"body at {v}" for k, v in MOUNT_LABELS.items()},
+                  **{f"cabin_{k}": f"cabin at {v}" for k, v in MOUNT_LABELS.items()},
+                  "cabin_floor": "cabin floor", "seat": "seat"}
+
+
+def run(quick: bool, study: dict | None, out: Path, overrides: dict | None = None) -> dict[str, dict]:
+    st = study or {"out_dir": out / "_runs"}
+    cases = [Case(c["id"], "mbs.studies.tractor_flexible:run_case", {"case": c})
+             for c in S.cases(quick, overrides)]
+    return run_study("tractor-flexible" + ("-quick" if quick else ""), cases, st["out_dir"],
+                     workers=st.get("workers"), scheduler=st.get("scheduler"), resume=st.get("resume", True))
+
+
+def _modes(r, f_max=30.0):
+    return [m for m in r["modes"] if m["frequency_hz"] <= f_max]
+
+
+def modal_section(out, res) -> tuple[str, dict]:
+    rig, twin, flex = (res[k] for k in ("modal-rigid", "modal-rigid-twin", "modal-flexible"))
+    cab = res.get("modal-flexible-cabin")
+    a, b, c = _modes(rig), _modes(twin), _modes(flex)
+    d = _modes(cab) if cab else []
+    rows = []
+    for i in range(max(len(a), len(b), len(c))):
+        def g(lst, key):
+            return lst[i][key] if i < len(lst) else None
+        fb, fc, fd = g(b, "frequency_hz"), g(c, "frequency_hz"), g(d, "frequency_hz")
+        row = [i + 1, g(a, "frequency_hz"), fb, fc, None if fb is None or fc is None else 100 * (fc / fb - 1),
+               None if g(b, "damping_ratio") is None else 100 * g(b, "damping_ratio"),
+               None if g(c, "damping_ratio") is None else 100 * g(c, "damping_ratio"), g(c, "description")]
+        if cab:
+            row += [fd, None if fb is None or fd is None else 100 * (fd / fb - 1), g(d, "description")]
+        rows.append(row)
+    header = ["#", "rigid (calibrated) f [Hz]", "rigid twin f [Hz]", "flexible body f [Hz]", "flexible body vs twin [%]",
+              "twin damping [%]", "flexible body damping [%]", "mode shape (flexible body)"]
+    if cab:
+        header += ["flexible cabin f [Hz]", "flexible cabin vs twin [%]", "mode shape (flexible cabin)"]
+    style.write_csv(out / "tractor_flexible_modes.csv", header, rows)
+    elastic = [m for m in flex["modes"] if m["frequency_hz"] > 30.0]
+    erows = [[m["frequency_hz"], 100 * m["damping_ratio"], 100 * m["elastic_share"], m["description"]] for m in elastic]
+    text = (f"Degrees of freedom: rigid {rig['dof']}, flexible {flex['dof']}; redundant constraints "
+            f"{flex['redundant_constraints']}.\n\n" + style.markdown_table(header, rows)
+            + "\n\nSystem modes of the flexible tractor above 30 Hz (elastic share: the modal coordinates' part of "
+              "the kinetic energy; the rest is frame motion of the body, mostly of the rear wheels on the axle):\n\n"
+            + style.markdown_table(["f [Hz]", "damping [%]", "elastic share [%]", "mode shape"], erows))
+    dev = [r for r in rows if r[4] is not None]
+    worst = max(dev, key=lambda r: abs(r[4])) if dev else [None] * 8
+    cdev = [r for r in rows if cab and r[9] is not None]
+    cworst = max(cdev, key=lambda r: abs(r[9])) if cdev else None
+    return text, {"max_mode_change_pct": worst[4] or 0.0, "max_mode_shape": worst[7],
+                  "cabin_max_mode_change_pct": cworst and cworst[9], "cabin_max_mode_shape": cworst and cworst[10],
+                  "first_elastic_Hz": elastic[0]["frequency_hz"] if elastic else None}
+
+
+def overlay_figure(out, twin, flex, extra=None) -> str:
+    t = np.asarray(twin["time_s"])
+    k = int(np.argmax(np.abs(twin["cabin_rear_spring_damper_left_az_m_s2"])))
+    lo, hi = t[k] - 1.5, t[k] + 2.5                 # around the largest cabin peak (the big bump)
+    sel = (t >= lo) & (t <= hi)
+    fig, axes = style.figure(4, 2, height_in=8.5, sharex=True)
+    for row, mount in enumerate(MOUNT_LABELS):
+        for col, side in enumerate(("body", "cabin")):
+            ax = axes[row, col]
+            key = f"{side}_{mount}_az_m_s2"
+            ax.plot(t[sel], np.asarray(twin[key])[sel], "k-", lw=1.0, label="rigid twin")
+            ax.plot(np.asarray(flex["time_s"])[sel], np.asarray(flex[key])[sel], "r--", lw=1.0, label="flexible")
+            if extra is not None:
+                ax.plot(np.asarray(extra[1]["time_s"])[sel], np.asarray(extra[1][key])[sel], "b:", lw=1.0,
+                        label=extra[0])
+            ax.set_title(CHANNEL_LABELS[f"{side}_{mount}"], fontsize=9)
+            ax.set_ylabel("$a_z$ [m/s$^2$]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Bump track: rigid twin against flexible body, at the four mounts")
+    style.save(fig, out, "tractor_flexible_bump")
+    return "![rigid against flexible, bump track](tractor_flexible_bump.png)"
+
+
+def metrics_table(out, twin, flex, stem="tractor_flexible_bump_metrics", label="flexible") -> tuple[str, list]:
+    from validation.metrics import compare
+    t = np.asarray(twin["time_s"])
+    rows = []
+    for ch, name in CHANNEL_LABELS.items():
+        a, b = np.asarray(twin[f"{ch}_az_m_s2"]), np.asarray(flex[f"{ch}_az_m_s2"])
+        m = compare(t, a, b)
+        rows.append([name, twin["peak_m_s2"][ch], flex["peak_m_s2"][ch],
+                     100 * (flex["peak_m_s2"][ch] / twin["peak_m_s2"][ch] - 1), 100 * m["r"],
+                     m["peak_correlation_pct"], m["frequency_correlation_pct"], m["sprague_geers"]["c"],
+                     m["iso18571"]["rating"], m["iso18571"]["grade"]])
+    header = ["channel", "twin peak [m/s2]", f"{label} peak [m/s2]", "peak change [%]", "R [%]",
+              "peak correlation [%]", "frequency correlation [%]", "Sprague-Geers C", "ISO/TS 18571 rating",
+              "grade"]
+    style.write_csv(out / f"{stem}.csv", header, rows)
+    return (style.markdown_table(header, rows)
+            + f"\n\nThe rigid twin plays the 'measured' curve in the validation module's metrics "
+              f"(validation/metrics.py): they measure how far the {label} model moves the answer."), rows
+
+
+def asymmetry_table(out, res) -> tuple[str, dict]:
+    """Right against left peak at the front bushings, raw and after the validation case's low-pass (where
+    the paper compares its curves): a one-sided effect in the raw peaks can sit in the high-frequency part."""
+    from validation import cases as VC
+    from validation.validate import chain_for
+    vc = VC.load(S.settings()["validation.case"])
+    chain = chain_for(vc)
+    side = next(k for k in res if k.startswith("bump-flexible-tanks-"))
+    runs_ = [("rigid (calibrated)", res["bump-rigid"]), ("rigid twin", res["bump-rigid-twin"]),
+             ("flexible", res["bump-flexible"]), (f"flexible, tanks {side.rsplit('-', 1)[1]}", res[side])]
+    rows, stat = [], {}
+    for label, r in runs_:
+        t = np.asarray(r["time_s"])
+
+        def peak(ch, filtered):
+            x = np.asarray(r[f"{ch}_az_m_s2"])
+            return float(np.max(np.abs(chain.apply(t, x)[1] if filtered else x)))
+
+        row = [label]
+        for filtered in (False, True):
+            bl, br = peak("body_front_bushing_left", filtered), peak("body_front_bushing_right", filtered)
+            cl, cr = peak("cabin_front_bushing_left", filtered), peak("cabin_front_bushing_right", filtered)
+            row += [bl, br, 100 * (br / bl - 1), 100 * (cr / cl - 1)]
+            stat[(label, filtered)] = 100 * (br / bl - 1)
+        rows.append(row)
+    lp = f"{vc.lowpass_hz:g} Hz low-pass"
+    header = ["model", "body, left bushing peak [m/s2]", "body, right [m/s2]", "body right vs left [%]",
+              "cabin right vs left [%]", f"body, left ({lp}) [m/s2]", f"body, right ({lp}) [m/s2]",
+              f"body right vs left ({lp}) [%]", f"cabin right vs left ({lp}) [%]"]
+    style.write_csv(out / "tractor_flexible_asymmetry.csv", header, rows)
+    labels = [x[0] for x in runs_]
+    return style.markdown_table(header, rows), {
+        "lowpass": lp, "twin": (stat[(labels[1], False)], stat[(labels[1], True)]),
+        "flexible": (stat[(labels[2], False)], stat[(labels[2], True)]),
+        "tanks": (stat[(labels[3], False)], stat[(labels[3], True)])}
+
+
+def convergence_table(out, res, overrides=None) -> str:
+    keys = {int(k.rsplit("-", 1)[1]): k.split("-", 1)[1] for k in res if k.startswith("bump-flexible-modes-")}
+    if not keys:
+        return "(`--quick`: no convergence study.)"
+    keys[S.default_modes_count(overrides)] = "flexible"          # the section's main flexible runs
+    rows = []
+    for n in sorted(keys):
+        b, m = res[f"bump-{keys[n]}"], res[f"modal-{keys[n]}"]
+        el = [x["frequency_hz"] for x in m["modes"] if x["frequency_hz"] > 30.0][:3]
+        rows.append([n, *el, *(b["peak_m_s2"][k] for k in ("cabin_front_bushing_left", "cabin_rear_spring_damper_left",
+                                                           "cabin_floor", "seat")), b["real_time_factor"]])
+    header = ["fixed-interface modes", "system mode 1 > 30 Hz [Hz]", "mode 2 [Hz]", "mode 3 [Hz]",
+              "cabin, left bushing peak [m/s2]", "cabin, left spring-damper peak [m/s2]", "cabin floor peak [m/s2]",
+              "seat peak [m/s2]", "real-time factor"]
+    style.write_csv(out / "tractor_flexible_convergence.csv", header, rows)
+    return style.markdown_table(header, rows)
+
+
+def validation_table(out, res) -> str:
+    rig, flex = res["validation-rigid"], res["validation-flexible"]
+    rows = []
+    for ch, a in rig["whole"].items():
+        b = flex["whole"][ch]
+        rows.append([ch, 100 * a["r"], 100 * b["r"], a["peak_correlation_pct"], b["peak_correlation_pct"],
+                     a["frequency_correlation_pct"], b["frequency_correlation_pct"], a["iso18571"], b["iso18571"]])
+    header = ["channel", "R rigid [%]", "R flexible [%]", "peak corr. rigid [%]", "peak corr. flexible [%]",
+              "freq. corr. rigid [%]", "freq. corr. flexible [%]", "ISO/TS 18571 rigid", "ISO/TS 18571 flexible"]
+    style.write_csv(out / "tractor_flexible_validation.csv", header, rows)
+    return (f"The validation case's whole record against `{rig['measured']}` (**synthetic**: made from the rigid "
+            "model with other parameters, so it cannot favour elasticity; replace it with measured curves):\n\n"
+            + style.markdown_table(header, rows))
+
+
+def spectra_figure(out, twin, flex) -> tuple[str, dict]:
+    nominal = np.asarray(twin["band_nominal_Hz"])
+    fig, axes = style.figure(2, 2, height_in=5.5, sharex=True)
+    chans = [("body_front_bushing_right", "body at right front bushing"),
+             ("body_rear_spring_damper_left", "body at left spring-damper"),
+             ("cabin_floor", "cabin floor"), ("seat", "seat")]
+    for ax, (ch, label) in zip(axes.flat, chans):
+        ax.plot(nominal, twin[f"{ch}_band_level_dB"], "k.-", label="rigid twin")
+        ax.plot(nominal, flex[f"{ch}_band_level_dB"], "r.--", label="flexible")
+        ax.set_title(label, fontsize=9)
+        ax.set_ylabel("level [dB re 1e-6 m/s$^2$]")
+        _band_axis(ax, nominal)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("ISO 5008 rough track: unweighted one-third-octave spectra")
+    style.save(fig, out, "tractor_flexible_iso5008")
+    diff = {ch: np.asarray(flex[f"{ch}_band_level_dB"]) - np.asarray(twin[f"{ch}_band_level_dB"])
+            for ch, _ in chans}
+    return "![ISO 5008 spectra, rigid twin against flexible](tractor_flexible_iso5008.png)", {
+        "nominal": nominal, "diff": diff,
+        "aw": (twin["seat_Wk"]["aw_m_s2"], flex["seat_Wk"]["aw_m_s2"])}
+
+
+def section(out: Path, quick: bool, study: dict | None = None, overrides: dict | None = None) -> str:
+    from mbs import runs
+    from mbs.models.tractor import flexible_body as FB
+    res = run(quick, study, out, overrides)
+    p = runs.params("tractor", overrides or {})
+    body = FB.build(p)
+    twin_ov = S.rigid_twin_overrides(overrides)
+    parts = [f"The tractor body as a Craig-Bampton reduced FE body in Exudyn's floating frame of reference "
+             f"(`--set body=flexible`; docs/flexible_body.md): {body.info['n_nodes']} nodes, "
+             f"{body.n_coordinates} reduced coordinates"]
+    parts[0] += (". It is compared with its **rigid twin**, the rigid body with the FE body's inertia (roll "
+                 f"{twin_ov['body.roll_inertia_kg_m2']:.0f}, pitch {twin_ov['body.pitch_inertia_kg_m2']:.0f}, yaw "
+                 f"{twin_ov['body.yaw_inertia_kg_m2']:.0f} kg m2 against the calibrated "
+                 f"{p['body.roll_inertia_kg_m2']:.0f}, {p['body.pitch_inertia_kg_m2']:.0f}, "
+                 f"{p['body.yaw_inertia_kg_m2']:.0f}; mass and centre of mass are equal), so that what differs is "
+                 "elasticity alone.")
+    modal_text, mstat = modal_section(out, res)
+    parts += ["### Modes: rigid, rigid twin and flexible", modal_text]
+    parts += ["### Convergence with the number of fixed-interface modes", convergence_table(out, res, overrides)]
+    twin, flex = res["bump-rigid-twin"], res["bump-flexible"]
+    side = next((k for k in res if k.startswith("bump-flexible-tanks-")), None)
+    parts += ["### Bump track at the four mounts",
+              f"{twin['road']}; {twin['speed_km_h']:g} km/h. Real-time factors of these runs: rigid twin "
+              f"{twin['real_time_factor']:.1f}, flexible {flex['real_time_factor']:.1f} (run in parallel with the "
+              "other cases; bench/flexible_body.py measures them alone).",
+              overlay_figure(out, twin, flex, side and (f"flexible, tanks {side.rsplit('-', 1)[1]}", res[side]))]
+    mtext, mrows = metrics_table(out, twin, flex)
+    parts += [mtext]
+    rtf = (twin["real_time_factor"], flex["real_time_factor"])
+    cabin_rows = both_rows = None
+    if "bump-flexible-cabin" in res:
+        ctext, cabin_rows = metrics_table(out, twin, res["bump-flexible-cabin"], "tractor_flexible_cabin_bump_metrics",
+                                          "flexible cabin")
+        btext, both_rows = metrics_table(out, twin, res["bump-flexible-both"], "tractor_flexible_both_bump_metrics",
+                                         "flexible body and cabin")
+        parts += ["### Bump track with a flexible cabin (`--set cabin=flexible`, docs/flexible_cabin.md)",
+                  "The cabin alone flexible:", ctext, "Body and cabin flexible:", btext,
+                  f"Real-time factors: flexible cabin {res['bump-flexible-cabin']['real_time_factor']:.1f}, both "
+                  f"{res['bump-flexible-both']['real_time_factor']:.1f}."]
+    if quick:
+        return "\n\n".join(parts + ["(`--quick`: the first 12 s of the bump track; the one-sided tank mass, the "
+                                      "ISO 5008 spectra and the conclusion are in the full report.)"])
+    atext, astat = asymmetry_table(out, res)
+    parts += ["### Left-right asymmetry: a one-sided tank mass", atext,
+              "The paper measured clearly smaller amplitudes at the right front bushing than at the left and "
+              "suspected the fuel tank near it; its rigid model, like this one, answers almost the same on "
+              "both sides."]
+    parts += ["### Against the measured curves", validation_table(out, res)]
+    stext, sstat = spectra_figure(out, res["iso5008-rigid-twin"], res["iso5008-flexible"])
+    parts += ["### ISO 5008 rough track", stext,
+              f"Seat a_w (Wk): rigid twin {sstat['aw'][0]:.3f} m/s2, flexible {sstat['aw'][1]:.3f} m/s2 "
+              f"({100 * (sstat['aw'][1] / sstat['aw'][0] - 1):+.1f} %)."]
+    text = conclusion(mstat, mrows, astat, sstat, rtf)
+    if cabin_rows is not None:
+        text += "\n" + cabin_conclusion(mstat, cabin_rows, both_rows, res)
+    parts += ["### Where flexibility matters", text]
+    return "\n\n".join(parts)
+
+
+def asymmetry_bullet(a) -> str:
+    raw = (f"- **Left-right difference** at the front bushings on the body (right against left peak, where the paper "
+           f"measured, its Figures 9 and 10): rigid twin {a['twin'][0]:+.1f} %, flexible body {a['flexible'][0]:+.1f} %, "
+           f"flexible body with the tanks on the right {a['tanks'][0]:+.1f} %; after the validation case's "
+           f"{a['lowpass']}: {a['twin'][1]:+.1f}, {a['flexible'][1]:+.1f} and {a['tanks'][1]:+.1f} %. ")
+    if a["tanks"][0] < -5 and abs(a["tanks"][1]) < 0.5 * abs(a["tanks"][0]):
+        raw += ("The flexible body, more so with the one-sided tank, gives the paper's sign (smaller peaks on the "
+                "right), but in the short bursts of its elastic response, which the low-pass removes; in the band the "
+                "paper's curves are compared in, neither elasticity nor the tank's mass makes the difference the paper "
+                "measured (it gives no number; its Figure 10 shows clearly smaller amplitudes on the right).")
+    elif a["tanks"][1] < -5:
+        raw += "The one-sided tank on the flexible body gives the paper's sign (smaller amplitudes on the right) in its band."
+    else:
+        raw += "Neither elasticity nor the tank's mass gives the paper's clearly smaller amplitudes on the right."
+    return raw + " The paper's other suspect, the fuel sloshing as a damper, is not modelled."
+
+
+def cabin_conclusion(mstat, cabin_rows, both_rows, res) -> str:
+    by, bb = {r[0]: r for r in cabin_rows}, {r[0]: r for r in both_rows}
+    cab = [r[3] for r in cabin_rows if r[0].startswith("cabin at")]
+    out = [f"- **Flexible cabin**: its modes on the mounts move by up to {mstat['cabin_max_mode_change_pct']:+.1f} % "
+           f"(the '{mstat['cabin_max_mode_shape']}' mode); on the bump track the cabin peaks at the mounts change by "
+           f"{min(cab):+.1f} to {max(cab):+.1f} %, the cabin floor by {by['cabin floor'][3]:+.1f} % and the seat by "
+           f"{by['seat'][3]:+.1f} % (body and cabin flexible: floor {bb['cabin floor'][3]:+.1f} %, seat "
+           f"{bb['seat'][3]:+.1f} %)."]
+    if "iso5008-flexible-cabin" in res:
+        tw, fc = res["iso5008-rigid-twin"]["seat_Wk"]["aw_m_s2"], res["iso5008-flexible-cabin"]["seat_Wk"]["aw_m_s2"]
+        out.append(f"- **Flexible cabin on the ISO 5008 rough track**: seat a_w {fc:.3f} against {tw:.3f} m/s2 "
+                   f"({100 * (fc / tw - 1):+.1f} %).")
+    return "\n".join(out)
+
+
+def verdict(seat_peak_pct, sstat, rtf) -> str:
+    aw = 100 * (sstat["aw"][1] / sstat["aw"][0] - 1)
+    cost = f"and costs {rtf[0] / rtf[1]:.1f} x the computing time of the rigid twin"
+    if abs(aw) < 3 and abs(seat_peak_pct) < 3:
+        return ("- **Verdict**: for ride comfort (seat a_w, seat peaks) a rigid body with the FE body's inertia is "
+                f"enough here (a_w {aw:+.1f} %, bump peak {seat_peak_pct:+.1f} %); the flexible body matters for the "
+                f"body's own vibration in the upper bands and the loads at the mounts, {cost}.")
+    return (f"- **Verdict**: the flexible body changes the seat's comfort values (a_w {aw:+.1f} %, bump peak "
+            f"{seat_peak_pct:+.1f} %): use it for comfort studies of this tractor, {cost}.")
+
+
+def conclusion(mstat, mrows, astat, sstat, rtf) -> str:
+    by = {r[0]: r for r in mrows}
+    seat = by["seat"][3]
+    floor = by["cabin floor"][3]
+    body_peaks = [r[3] for r in mrows if r[0].startswith("body at")]
+    cab_peaks = [r[3] for r in mrows if r[0].startswith("cabin at")]
+    nominal, diff = sstat["nominal"], sstat["diff"]
+    hi = nominal >= 25
+    lo = nominal <= 20
+    body_hi = max(float(np.max(np.abs(diff[ch][hi]))) for ch in ("body_front_bushing_right", "body_rear_spring_damper_left"))
+    seat_lo = float(np.max(np.abs(diff["seat"][lo])))
+    first = mstat["first_elastic_Hz"]
+    return "\n".join([
+        f"- **Ride modes (below 30 Hz)**: the flexible body moves them by at most {mstat['max_mode_change_pct']:+.1f} % "
+        f"from the rigid twin, the most the '{mstat['max_mode_shape']}' mode (the body's compliance at the mounts "
+        "adds to the cab mounts'). The first system mode with body deformation is at "
+        f"{first:.1f} Hz" + (", far above the cab mounts' 1-20 Hz." if first and first > 30 else "."),
+        f"- **Bump track**: body peaks at the mounts change by {min(body_peaks):+.1f} to {max(body_peaks):+.1f} %, "
+        f"cabin peaks by {min(cab_peaks):+.1f} to {max(cab_peaks):+.1f} %, cabin floor {floor:+.1f} %, seat "
+        f"{seat:+.1f} %. R between the two runs is {min(r[4] for r in mrows):.1f} % or more.",
+        asymmetry_bullet(astat),
+        f"- **ISO 5008 spectra**: up to {body_hi:.1f} dB difference in the body's bands from 25 Hz up, "
+        f"{seat_lo:.1f} dB at most at the seat up to 20 Hz; seat a_w changes by "
+        f"{100 * (sstat['aw'][1] / sstat['aw'][0] - 1):+.1f} %.",
+        verdict(seat, sstat, rtf),
+    ])

@@ -1,0 +1,124 @@
+"""Rigid against flexible tractor body (and cabin): modes, the bump-track run at the four mounts, mode-count
+convergence, a one-sided tank mass, the validation case, and the ISO 5008 rough-track spectra.
+
+The comparison is made against the **rigid twin**: the rigid body and cabin with their FE structures'
+inertias (``rigid_equivalent`` of :mod:`mbs.models.tractor.flexible_body` and ``flexible_cabin``; mass and
+centre of mass are equal already), so that what differs is elasticity and nothing else. The calibrated rigid tractor (pitch inertia
+4100 kg m2 against the FE body's 3430) is shown beside it. Numbers: ``data/studies/tractor_flexible.toml``.
+Each run is one :class:`mbs.studies.runner.Case`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mbs import runs
+from mbs.models import DATA_DIR
+from mbs.models import tractor as T
+from mbs.studies import tractor_rides as R
+
+STUDY_FILE = DATA_DIR / "studies" / "tractor_flexible.toml"
+FLEX = {"body.structure": "flexible"}
+MOUNTS = R.MOUNTS
+CHANNELS = [f"body_{m}" for m in MOUNTS] + [f"cabin_{m}" for m in MOUNTS] + ["cabin_floor", "seat"]
+
+
+def settings(path=STUDY_FILE) -> dict:
+    """The study file as ``{"section.key": value}``; every entry must be a ``{value, source}`` table."""
+    from mbs.errors import InputError
+    out = R.read_study_file(path)
+    counts = out.get("convergence.modes_counts")
+    if not (isinstance(counts, list) and counts and all(isinstance(n, int) and n >= 0 for n in counts)):
+        raise InputError(f"{path}: convergence.modes_counts = {counts!r}; expected a list of whole numbers >= 0")
+    if out.get("asymmetry.tanks_side") not in ("centre", "right", "left"):
+        raise InputError(f"{path}: asymmetry.tanks_side = {out.get('asymmetry.tanks_side')!r}; expected centre, "
+                         "right or left")
+    return out
+
+
+def rigid_twin_overrides(base: dict | None = None) -> dict:
+    """The rigid body's and the rigid cabin's inertias set to their FE structures' (mass and centre of mass
+    are equal already)."""
+    from mbs.models import subfile_overrides
+    from mbs.models.tractor import flexible_body as FB
+    from mbs.models.tractor import flexible_cabin as FC
+    p = runs.params("tractor", base or {})
+    fb = FB.load_params(p["body.flexible_properties"], subfile_overrides(p, "body.flexible."))
+    fc = FC.load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
+    return FB.build(p, fb).rigid_inertia_overrides("body") | FC.build(p, fc).rigid_inertia_overrides("cabin")
+
+
+def default_modes_count(base: dict | None = None) -> int:
+    """The flexible body file's ``reduction.modes_count`` (with the ``--set body.flexible.*`` overrides)."""
+    from mbs.models import subfile_overrides
+    from mbs.models.tractor import flexible_body as FB
+    p = runs.params("tractor", base or {})
+    return int(FB.load_params(p["body.flexible_properties"], subfile_overrides(p, "body.flexible."))["reduction.modes_count"])
+
+
+def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> list[dict]:
+    """``base``: overrides under every case (``mbs report --set``)."""
+    s = settings(path)
+    base = {T.ALIASES.get(k, k): v for k, v in (base or {}).items()}
+    base["body.structure"] = base["cabin.structure"] = "rigid"     # the rigid side, whatever --set says
+    twin = dict(base, **rigid_twin_overrides(base))
+    flex = dict(twin, **FLEX)
+    cabin = dict(twin, **{"cabin.structure": "flexible"})
+    both = dict(flex, **{"cabin.structure": "flexible"})
+    fmax = float(s["modal.f_max_Hz"])
+    dur = float(s["bump.quick_duration_s"]) if quick else None
+    out = [{"id": "modal-rigid", "kind": "modal", "overrides": base, "f_max_Hz": 30.0},
+           {"id": "modal-rigid-twin", "kind": "modal", "overrides": twin, "f_max_Hz": 30.0},
+           {"id": "modal-flexible", "kind": "modal", "overrides": flex, "f_max_Hz": fmax}]
+    bump = {"kind": "bump", "road": s["bump.road"], "duration_s": dur}
+    out += [dict(bump, id="bump-rigid-twin", overrides=twin), dict(bump, id="bump-flexible", overrides=flex)]
+    if quick:           # --quick: the modes and the first bumps only
+        return out
+    out += [{"id": "modal-flexible-cabin", "kind": "modal", "overrides": cabin, "f_max_Hz": 30.0},
+            dict(bump, id="bump-flexible-cabin", overrides=cabin), dict(bump, id="bump-flexible-both", overrides=both)]
+    out += [dict(bump, id="bump-rigid", overrides=base),
+            dict(bump, id=f"bump-flexible-tanks-{s['asymmetry.tanks_side']}",
+                 overrides=dict(flex, **{"body.flexible.nonstructural.tanks_side": s["asymmetry.tanks_side"]}))]
+    counts = [n for n in s["convergence.modes_counts"] if n != default_modes_count(base)]   # that one is 'flexible'
+    out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **{"body.flexible.reduction.modes_count": n}))
+            for n in counts]
+    out += [{"id": f"modal-flexible-modes-{n}", "kind": "modal", "f_max_Hz": fmax,
+             "overrides": dict(flex, **{"body.flexible.reduction.modes_count": n})} for n in counts]
+    out += [{"id": f"validation-{name}", "kind": "validation", "case": s["validation.case"], "overrides": ov}
+            for name, ov in (("rigid", base), ("flexible", flex))]
+    rough = next(c for c in R.cases() if c["id"] == "rough")
+    out += [{"id": "iso5008-rigid-twin", "kind": "iso5008", "ride": dict(rough, overrides=twin)},
+            {"id": "iso5008-flexible", "kind": "iso5008", "ride": dict(rough, overrides=flex)},
+            {"id": "iso5008-flexible-cabin", "kind": "iso5008", "ride": dict(rough, overrides=cabin)}]
+    return out
+
+
+def run_case(case: dict) -> dict:
+    kind = case["kind"]
+    if kind == "modal":
+        res = runs.modal("tractor", case["overrides"], f_max_hz=case["f_max_Hz"])
+        return {"id": case["id"], "dof": res.dof, "redundant_constraints": res.redundant_constraints,
+                "modes": [{"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio,
+                           "description": m.description,
+                           "elastic_share": m.body_motion.get("tractor body", {}).get("elastic", 0.0)}
+                          for m in res.modes]}
+    if kind == "bump":
+        res, p, rd = runs.ride("tractor", case["road"], duration_s=case["duration_s"], overrides=case["overrides"])
+        ch = {k: res.channels[f"{k}_az_m_s2"] for k in CHANNELS}
+        return {"id": case["id"], "road": rd.description, "speed_km_h": p["ride.speed_km_h"],
+                "real_time_factor": res.summary["real_time_factor"], "wall_s": res.wall_time_s,
+                "time_s": res.time_s, **{f"{k}_az_m_s2": v for k, v in ch.items()},
+                "peak_m_s2": {k: float(np.max(np.abs(v))) for k, v in ch.items()},
+                "rms_m_s2": {k: float(np.sqrt(np.mean(v ** 2))) for k, v in ch.items()}}
+    if kind == "validation":
+        from validation import cases as VC
+        from validation.validate import run_validation
+        vc = VC.load(case["case"])
+        res = run_validation(vc, DATA_DIR.parent / vc.example_measured, case["overrides"])
+        keep = ("r", "peak_correlation_pct", "frequency_correlation_pct")
+        return {"id": case["id"], "measured": vc.example_measured,
+                "whole": {ch: {k: m[k] for k in keep} | {"iso18571": m["iso18571"]["rating"]}
+                          for ch, m in res["whole"].items()}}
+    if kind == "iso5008":
+        return dict(R.run_case(case["ride"]), id=case["id"])
+    raise ValueError(f"unknown case kind {kind!r}")

@@ -1,0 +1,132 @@
+"""The tractor with its flexible (FE, Craig-Bampton, floating-frame) body switched in by a parameter.
+
+Checks against something independent, tolerances stated where used:
+- degrees of freedom: the rigid tractor's plus the reduced coordinates, no redundant constraint (exact);
+- statics: tyre loads sum to the weight (1e-9), the weight equals the rigid tractor's (1e-9: the FE body's
+  mass is calibrated to body.mass_kg; plus the 0.1 kg reference-frame body), axle loads as the rigid tractor's (0.1 %: same centre of mass);
+- modes: the flexible tractor against the rigid one with the FE body's inertia (its first elastic system
+  mode is near 36 Hz, so the ride modes are rigid-body modes): within 2 %;
+- free decay of the flexible tractor (linear force elements) against its own eigen-analysis: body heave and
+  pitch within 0.2 % in frequency and 2 % in damping, the first mainly elastic mode (about 80 Hz) within
+  0.5 % at h = 0.25 ms (generalized-alpha's period error there is (h omega)^2 / 12 ~ 0.1 %).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mbs import models, runs, solver
+from mbs.errors import InputError
+from mbs.models import tractor as T
+from mbs.models.tractor import flexible_body as FB
+
+FLEX = {"body": "flexible"}
+
+
+@pytest.fixture(scope="module")
+def p_rigid():
+    return models.load_params("tractor")
+
+
+@pytest.fixture(scope="module")
+def p_flex():
+    return models.load_params("tractor", overrides=FLEX)
+
+
+@pytest.fixture(scope="module")
+def fe_inertia(p_rigid):
+    return FB.rigid_equivalent(p_rigid)
+
+
+def test_set_body_flexible_is_a_short_form_and_bad_values_are_named():
+    p = models.load_params("tractor", overrides={"body": "flexible", "cabin.structure": "rigid"})
+    assert p["body.structure"] == "flexible" and p["cabin.structure"] == "rigid"
+    with pytest.raises(InputError, match=r"body\.structure: 'elastic' is not one of rigid, flexible"):
+        models.load_params("tractor", overrides={"body": "elastic"})
+    with pytest.raises(InputError, match=r"'reduction\.mode_count' is not a key of the property file in "
+                                         r"body\.flexible_properties"):
+        models.load_params("tractor", overrides={"body.flexible.reduction.mode_count": "8"})
+    with pytest.raises(InputError, match=r"tanks_side: 'up' is not one of centre, right, left"):
+        models.load_params("tractor", overrides={"body.flexible.nonstructural.tanks_side": "up"})
+
+
+def test_property_file_overrides_reach_the_flexible_body(p_rigid):
+    p = models.load_params("tractor", overrides={"body": "flexible", "body.flexible.reduction.modes_count": "4"})
+    m = T.build(p)
+    flex = m.flexible["tractor body"]
+    assert flex.body.n_coordinates == 30 + 4          # 30 interface (static) modes + 4 fixed-interface modes
+    assert flex.body.info["nonstructural"]["items"]["tanks"]["centre_m"][1] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_degrees_of_freedom_and_no_redundant_constraints(p_rigid, p_flex):
+    rigid = solver.degree_of_freedom(T.build(p_rigid).mbs)
+    m = T.build(p_flex)
+    flex = solver.degree_of_freedom(m.mbs)
+    assert flex["redundant_constraints"] == 0
+    assert flex["dof"] == rigid["dof"] + m.flexible["tractor body"].body.n_coordinates
+
+
+def test_static_loads_sum_to_the_weight_and_match_the_rigid_tractor(p_rigid, p_flex):
+    st_r = runs.static("tractor")
+    st_f = runs.static("tractor", FLEX)
+    assert st_f["tyre_load_sum_N"] == pytest.approx(st_f["total_weight_N"], rel=1e-9)
+    # plus the light rigid body that carries the reference interface's rigid markers (mbs.flexible.body)
+    from mbs.flexible.body import FRAME_BODY_MASS_KG
+    assert st_f["total_weight_N"] == pytest.approx(st_r["total_weight_N"] + FRAME_BODY_MASS_KG * 9.81, rel=1e-9)
+    for axle in ("front", "rear"):
+        load = {k: sum(v for w, v in st[("tyre_loads_N")].items() if w.startswith(axle) and w.count("_") == 1)
+                for k, st in (("r", st_r), ("f", st_f))}
+        assert load["f"] == pytest.approx(load["r"], rel=1e-3), axle
+
+
+def test_ride_modes_equal_the_rigid_tractor_with_the_fe_inertia(fe_inertia):
+    rigid = runs.modal("tractor", fe_inertia)
+    flex = runs.modal("tractor", FLEX)
+    assert len(flex.modes) == len(rigid.modes)
+    for a, b in zip(rigid.modes, flex.modes):
+        assert b.frequency_hz == pytest.approx(a.frequency_hz, rel=0.02), (a.description, b.description)
+        assert b.body_motion["tractor body"]["elastic"] < 0.01          # below 30 Hz nothing is elastic
+
+
+def test_free_decay_matches_the_eigen_analysis_of_the_flexible_tractor():
+    from mbs.analysis.free_decay import check_modes
+    from mbs.analysis.modal_energy import modal_energy
+
+    def run(h, picks):
+        p = models.load_params("tractor", overrides=dict(FLEX, **{"solver.time_step_s": h}))
+        return check_modes(lambda: T.build(p, force_elements="linear"), lambda e: T.solver_settings(p, end_time_s=e),
+                           picks, f_max_hz=90.0)
+
+    p = models.load_params("tractor", overrides=FLEX)
+    res = modal_energy(T.build(p, force_elements="linear"), T.solver_settings(p), f_max_hz=90.0)
+    heave = next(i for i, m in enumerate(res.modes) if m.description.startswith("tractor body heave"))
+    pitch = next(i for i, m in enumerate(res.modes) if m.description.startswith("tractor body pitch"))
+    elastic = next(i for i, m in enumerate(res.modes) if m.body_motion["tractor body"]["elastic"] > 0.4)
+    assert res.modes[elastic].frequency_hz > 30.0
+    for r in run(5e-4, [heave, pitch]):
+        assert abs(r.frequency_error) < 2e-3, r
+        assert r.identified_damping_ratio == pytest.approx(r.eigen_damping_ratio, rel=0.02), r
+    (r,) = run(2.5e-4, [elastic])
+    assert abs(r.frequency_error) < 5e-3, r
+
+
+def test_report_rejects_a_bad_set_before_any_run(tmp_path, capsys):
+    from mbs.cli import main
+    out = tmp_path / "report"
+    assert main(["report", "--quick", "--out", str(out), "--set", "body=elastic"]) == 2
+    assert "body.structure: 'elastic' is not one of rigid, flexible" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_study_cases_compare_against_the_rigid_twin_whatever_set_says():
+    from mbs.studies import tractor_flexible as S
+    cs = {c["id"]: c for c in S.cases(quick=False, base={"body": "flexible"})}
+    twin = cs["bump-rigid-twin"]["overrides"]
+    assert twin["body.structure"] == "rigid" and "body" not in twin
+    assert cs["bump-flexible"]["overrides"]["body.structure"] == "flexible"
+    default = S.default_modes_count()
+    assert f"bump-flexible-modes-{default}" not in cs            # that run is 'bump-flexible' itself
+    assert {c["kind"] for c in cs.values()} == {"modal", "bump", "validation", "iso5008"}
+    quick = {c["id"] for c in S.cases(quick=True)}
+    assert quick == {"modal-rigid", "modal-rigid-twin", "modal-flexible", "bump-rigid-twin", "bump-flexible"}
