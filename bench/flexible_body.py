@@ -109,9 +109,10 @@ def demo(n_modes: int, end_time_s: float = 2.0, h: float = 2e-3, timers: bool = 
 # --------------------------------------------------------------------------------------------------
 # the full tractor with the flexible body (--set body=flexible), beside the rigid tractor
 # --------------------------------------------------------------------------------------------------
-def tractor(n_modes: int | None, duration: float, time_step_s: float | None = None) -> dict:
+def tractor(n_modes: int | None, duration: float, time_step_s: float | None = None, cabin: bool = False) -> dict:
     """The bump track with the rigid body (``n_modes`` None) or the flexible one with ``n_modes``
-    fixed-interface modes, at the tractor's default step or ``time_step_s``."""
+    fixed-interface modes, the cabin rigid or (``cabin``) flexible, at the tractor's default step or
+    ``time_step_s``."""
     from mbs import runs
     from mbs.analysis.ride import ride
     from mbs.models import tractor as T
@@ -119,13 +120,16 @@ def tractor(n_modes: int | None, duration: float, time_step_s: float | None = No
     ov = {} if time_step_s is None else {"solver.time_step_s": time_step_s}
     if n_modes is not None:
         ov.update({"body": "flexible", "body.flexible.reduction.modes_count": n_modes})
+    if cabin:
+        ov["cabin"] = "flexible"
     p = runs.params("tractor", ov)
     t0 = time.perf_counter()
     m = T.build(p, runs.road("bump-track"), duration)
     t_build = time.perf_counter() - t0
     dof = solver.degree_of_freedom(m.mbs)
     r = ride(m, T.solver_settings(p, duration))
-    out = {"body": "rigid" if n_modes is None else "flexible", "modes": n_modes, "dof": dof["dof"],
+    out = {"body": "rigid" if n_modes is None else "flexible", "modes": n_modes,
+           "cabin": "flexible" if cabin else "rigid", "dof": dof["dof"],
            "redundant_constraints": dof["redundant_constraints"], "time_step_s": p["solver.time_step_s"],
            "build_s": round(t_build, 2), "wall_s": round(r.wall_time_s, 2),
            "real_time_factor": round(duration / r.wall_time_s, 2), **_rms(r.channels)}
@@ -149,7 +153,8 @@ def main():
     if a.what in ("demo", "all"):
         out["demo"] = [demo(n) for n in a.modes]
     if a.what in ("tractor", "all"):
-        out["tractor"] = [tractor(None, a.duration, a.step)] + [tractor(n, a.duration, a.step) for n in a.modes]
+        out["tractor"] = ([tractor(None, a.duration, a.step)] + [tractor(n, a.duration, a.step) for n in a.modes]
+                          + [tractor(None, a.duration, a.step, cabin=True), tractor(12, a.duration, a.step, cabin=True)])
         out["tractor_simulated_s"] = a.duration
     print(json.dumps(out, indent=1))
 

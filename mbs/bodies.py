@@ -15,6 +15,13 @@ def part(mass_kg: float, inertia_kg_m2, position_m) -> RigidBodyInertia:
     return r
 
 
+def tensor_part(mass_kg: float, inertia_kg_m2, position_m) -> RigidBodyInertia:
+    """A part with a full 3 x 3 inertia tensor about its centre at ``position_m`` (an FE body's, say)."""
+    r = RigidBodyInertia()
+    r.SetWithCOMinertia(float(mass_kg), np.asarray(inertia_kg_m2, float).reshape(3, 3), np.asarray(position_m, float))
+    return r
+
+
 def cylinder_part(mass_kg: float, radius_m: float, width_m: float, position_m, axis: int = 1) -> RigidBodyInertia:
     """A wheel as a solid cylinder about ``axis`` (its spin inertia does not matter for vertical ride)."""
     i_axis = 0.5 * mass_kg * radius_m ** 2

@@ -149,8 +149,6 @@ def test_mass_and_centre_of_mass_match_the_rigid_cabin(p, body):
     assert np.all(np.linalg.eigvalsh(J) > 0)
     rigid = body.info["rigid_body"]["inertia_kg_m2"]
     assert np.all((np.diag(J) > 0.5 * np.array(rigid)) & (np.diag(J) < 3.0 * np.array(rigid)))
-    assert FC.rigid_equivalent(p) == {f"cabin.{a}_inertia_kg_m2": pytest.approx(J[i, i], rel=1e-12)
-                                      for i, a in enumerate(("roll", "pitch", "yaw"))}
     cms = body.cms()                                              # the Exudyn object's mass
     assert cms.totalMass == pytest.approx(body.mass_kg, rel=1e-12)
     assert np.allclose(cms.chiU, 0.0, atol=1e-9)

@@ -4,8 +4,12 @@ Checks against something independent, tolerances stated where used:
 - degrees of freedom: the rigid tractor's plus the reduced coordinates, no redundant constraint (exact);
 - statics: tyre loads sum to the weight (1e-9), the weight equals the rigid tractor's (1e-9: the FE body's
   mass is calibrated to body.mass_kg; plus the 0.1 kg reference-frame body), axle loads as the rigid tractor's (0.1 %: same centre of mass);
-- modes: the flexible tractor against the rigid one with the FE body's inertia (its first elastic system
-  mode is near 36 Hz, so the ride modes are rigid-body modes): within 2 %;
+- modes: the flexible tractor against its rigid twin (``rigid-twin``: the FE structure's mass, centre of mass
+  and inertia tensor on a rigid body, i.e. the flexible body made infinitely stiff). By Rayleigh's theorem
+  (eigenvalue interlacing under added constraints) no undamped natural frequency of the flexible system
+  can lie above the twin's: checked for every mode below 30 Hz to 1e-6, for the body and for the cabin,
+  and the damped ride modes within 2 % (body; its first elastic system mode is near 36 Hz) and 4 % (cabin:
+  mounted, its first elastic mode is at 23 Hz, next to the cab-mount modes at 17-21 Hz);
 - free decay of the flexible tractor (linear force elements) against its own eigen-analysis: body heave and
   pitch within 0.2 % in frequency and 2 % in damping, the first mainly elastic mode (about 80 Hz) within
   0.5 % at h = 0.25 ms (generalized-alpha's period error there is (h omega)^2 / 12 ~ 0.1 %).
@@ -19,7 +23,6 @@ import pytest
 from mbs import models, runs, solver
 from mbs.errors import InputError
 from mbs.models import tractor as T
-from mbs.models.tractor import flexible_body as FB
 
 FLEX = {"body": "flexible"}
 
@@ -32,11 +35,6 @@ def p_rigid():
 @pytest.fixture(scope="module")
 def p_flex():
     return models.load_params("tractor", overrides=FLEX)
-
-
-@pytest.fixture(scope="module")
-def fe_inertia(p_rigid):
-    return FB.rigid_equivalent(p_rigid)
 
 
 def test_set_body_flexible_is_a_short_form_and_bad_values_are_named():
@@ -65,28 +63,60 @@ def test_degrees_of_freedom_and_no_redundant_constraints(p_rigid, p_flex):
     flex = solver.degree_of_freedom(m.mbs)
     assert flex["redundant_constraints"] == 0
     assert flex["dof"] == rigid["dof"] + m.flexible["tractor body"].body.n_coordinates
+    m = T.build(models.load_params("tractor", overrides={"body": "flexible", "cabin": "flexible"}))
+    both = solver.degree_of_freedom(m.mbs)
+    assert both["redundant_constraints"] == 0
+    assert both["dof"] == rigid["dof"] + sum(f.body.n_coordinates for f in m.flexible.values())
 
 
-def test_static_loads_sum_to_the_weight_and_match_the_rigid_tractor(p_rigid, p_flex):
+@pytest.mark.parametrize("flex", [FLEX, {"body": "flexible", "cabin": "flexible"}])
+def test_static_loads_sum_to_the_weight_and_match_the_rigid_tractor(flex):
     st_r = runs.static("tractor")
-    st_f = runs.static("tractor", FLEX)
+    st_f = runs.static("tractor", flex)
     assert st_f["tyre_load_sum_N"] == pytest.approx(st_f["total_weight_N"], rel=1e-9)
     # plus the light rigid body that carries the reference interface's rigid markers (mbs.flexible.body)
     from mbs.flexible.body import FRAME_BODY_MASS_KG
-    assert st_f["total_weight_N"] == pytest.approx(st_r["total_weight_N"] + FRAME_BODY_MASS_KG * 9.81, rel=1e-9)
+    frames = len(flex)              # one reference-frame body per flexible body
+    assert st_f["total_weight_N"] == pytest.approx(st_r["total_weight_N"] + frames * FRAME_BODY_MASS_KG * 9.81,
+                                                   rel=1e-9)
     for axle in ("front", "rear"):
         load = {k: sum(v for w, v in st[("tyre_loads_N")].items() if w.startswith(axle) and w.count("_") == 1)
                 for k, st in (("r", st_r), ("f", st_f))}
         assert load["f"] == pytest.approx(load["r"], rel=1e-3), axle
 
 
-def test_ride_modes_equal_the_rigid_tractor_with_the_fe_inertia(fe_inertia):
-    rigid = runs.modal("tractor", fe_inertia)
-    flex = runs.modal("tractor", FLEX)
-    assert len(flex.modes) == len(rigid.modes)
-    for a, b in zip(rigid.modes, flex.modes):
-        assert b.frequency_hz == pytest.approx(a.frequency_hz, rel=0.02), (a.description, b.description)
-        assert b.body_motion["tractor body"]["elastic"] < 0.01          # below 30 Hz nothing is elastic
+def _undamped_Hz(overrides):
+    p = models.load_params("tractor", overrides=overrides)
+    m = T.build(p, force_elements="linear")
+    s = T.solver_settings(p)
+    solver.solve_static(m.mbs, s)
+    M, D, K, N = solver.linearise(m.mbs, s)
+    return np.sort(np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)).real))) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("what", ["body", "cabin"])
+def test_no_frequency_of_the_flexible_tractor_lies_above_its_rigid_twin(what):
+    """Rayleigh: the twin is the flexible system with its modal coordinates constrained to zero."""
+    twin, flex = _undamped_Hz({what: "rigid-twin"}), _undamped_Hz({what: "flexible"})
+    n = int(np.sum(twin < 30.0))
+    assert n >= 14
+    assert np.all(flex[:n] <= twin[:n] * (1 + 1e-6)), 100 * (flex[:n] / twin[:n] - 1)
+    assert np.min(flex[:n] / twin[:n] - 1) < -0.005          # and the elasticity is felt (measured -1.9 / -2.7 %)
+
+
+@pytest.mark.parametrize("what, tolerance", [("body", 0.02), ("cabin", 0.04)])
+def test_damped_ride_modes_stay_near_the_rigid_twin(what, tolerance):
+    rigid = runs.modal("tractor", {what: "rigid-twin"})
+    flex = runs.modal("tractor", {what: "flexible"})
+    name = "tractor body" if what == "body" else "cabin"
+    ride = [m for m in flex.modes if m.body_motion[name]["elastic"] < 0.5]
+    elastic = [m for m in flex.modes if m.body_motion[name]["elastic"] >= 0.5]
+    assert len(ride) == len(rigid.modes)
+    for a, b in zip(rigid.modes, ride):
+        assert b.frequency_hz == pytest.approx(a.frequency_hz, rel=tolerance), (a.description, b.description)
+        assert b.body_motion[name]["elastic"] < 0.05
+    # below 30 Hz the body has no elastic mode; the cabin one (its mounted modes start at 23 Hz)
+    assert all(m.frequency_hz > 20.0 for m in elastic) and len(elastic) == (0 if what == "body" else 1)
 
 
 def test_free_decay_matches_the_eigen_analysis_of_the_flexible_tractor():
@@ -123,10 +153,18 @@ def test_study_cases_compare_against_the_rigid_twin_whatever_set_says():
     from mbs.studies import tractor_flexible as S
     cs = {c["id"]: c for c in S.cases(quick=False, base={"body": "flexible"})}
     twin = cs["bump-rigid-twin"]["overrides"]
-    assert twin["body.structure"] == "rigid" and "body" not in twin
+    assert twin["body.structure"] == twin["cabin.structure"] == "rigid-twin" and "body" not in twin
     assert cs["bump-flexible"]["overrides"]["body.structure"] == "flexible"
     default = S.default_modes_count()
     assert f"bump-flexible-modes-{default}" not in cs            # that run is 'bump-flexible' itself
     assert {c["kind"] for c in cs.values()} == {"modal", "bump", "validation", "iso5008"}
     quick = {c["id"] for c in S.cases(quick=True)}
     assert quick == {"modal-rigid", "modal-rigid-twin", "modal-flexible", "bump-rigid-twin", "bump-flexible"}
+
+
+def test_cli_switches_the_body(capsys):
+    import json
+    from mbs.cli import main
+    assert main(["static", "tractor", "--set", "body=flexible", "--json"]) == 0
+    st = json.loads(capsys.readouterr().out)
+    assert st["tyre_load_sum_N"] == pytest.approx(st["total_weight_N"], rel=1e-9)

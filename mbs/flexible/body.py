@@ -71,12 +71,6 @@ class ReducedBody:
         R = rigid_body_modes(self.nodes, self.com)
         return (R.T @ (self.M @ R))[3:, 3:]
 
-    def rigid_inertia_overrides(self, prefix: str) -> dict:
-        """``{prefix.roll/pitch/yaw_inertia_kg_m2: ...}``: this body's inertia about its centre of mass for a
-        rigid stand-in (the diagonal; products of inertia are left out)."""
-        inertia = self.inertia_kg_m2()
-        return {f"{prefix}.{axis}_inertia_kg_m2": float(inertia[i, i]) for i, axis in enumerate(("roll", "pitch", "yaw"))}
-
     @property
     def frequencies_Hz(self) -> np.ndarray:
         """Eigenfrequencies of the reduced body held at its reference interface."""

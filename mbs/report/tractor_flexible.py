@@ -123,8 +123,10 @@ def asymmetry_table(out, res) -> tuple[str, dict]:
     vc = VC.load(S.settings()["validation.case"])
     chain = chain_for(vc)
     side = next(k for k in res if k.startswith("bump-flexible-tanks-"))
+    where = side.rsplit("-", 1)[1]
     runs_ = [("rigid (calibrated)", res["bump-rigid"]), ("rigid twin", res["bump-rigid-twin"]),
-             ("flexible", res["bump-flexible"]), (f"flexible, tanks {side.rsplit('-', 1)[1]}", res[side])]
+             ("flexible", res["bump-flexible"]), (f"flexible, tanks {where}", res[side]),
+             (f"rigid twin, tanks {where}", res[f"bump-rigid-twin-tanks-{where}"])]
     rows, stat = [], {}
     for label, r in runs_:
         t = np.asarray(r["time_s"])
@@ -149,7 +151,8 @@ def asymmetry_table(out, res) -> tuple[str, dict]:
     return style.markdown_table(header, rows), {
         "lowpass": lp, "twin": (stat[(labels[1], False)], stat[(labels[1], True)]),
         "flexible": (stat[(labels[2], False)], stat[(labels[2], True)]),
-        "tanks": (stat[(labels[3], False)], stat[(labels[3], True)])}
+        "tanks": (stat[(labels[3], False)], stat[(labels[3], True)]),
+        "twin_tanks": (stat[(labels[4], False)], stat[(labels[4], True)])}
 
 
 def convergence_table(out, res, overrides=None) -> str:
@@ -170,18 +173,31 @@ def convergence_table(out, res, overrides=None) -> str:
     return style.markdown_table(header, rows)
 
 
+def validation_stat(res) -> dict:
+    """Largest change of R (percentage points) from elasticity (twin -> flexible) and inertia (rigid -> twin)."""
+    rig, twin, flex = (res[f"validation-{k}"]["whole"] for k in ("rigid", "rigid-twin", "flexible"))
+    return {"elastic": max(abs(100 * (flex[c]["r"] - twin[c]["r"])) for c in rig),
+            "inertia": max(abs(100 * (twin[c]["r"] - rig[c]["r"])) for c in rig)}
+
+
 def validation_table(out, res) -> str:
-    rig, flex = res["validation-rigid"], res["validation-flexible"]
+    runs_ = [("rigid", res["validation-rigid"]), ("body twin", res["validation-rigid-twin"]),
+             ("flexible body", res["validation-flexible"])]
     rows = []
-    for ch, a in rig["whole"].items():
-        b = flex["whole"][ch]
-        rows.append([ch, 100 * a["r"], 100 * b["r"], a["peak_correlation_pct"], b["peak_correlation_pct"],
-                     a["frequency_correlation_pct"], b["frequency_correlation_pct"], a["iso18571"], b["iso18571"]])
-    header = ["channel", "R rigid [%]", "R flexible [%]", "peak corr. rigid [%]", "peak corr. flexible [%]",
-              "freq. corr. rigid [%]", "freq. corr. flexible [%]", "ISO/TS 18571 rigid", "ISO/TS 18571 flexible"]
+    for ch in runs_[0][1]["whole"]:
+        for metric, scale in (("r", 100.0), ("peak_correlation_pct", 1.0), ("frequency_correlation_pct", 1.0),
+                              ("iso18571", 1.0)):
+            rows.append([ch, {"r": "R [%]", "peak_correlation_pct": "peak correlation [%]",
+                              "frequency_correlation_pct": "frequency correlation [%]",
+                              "iso18571": "ISO/TS 18571 rating"}[metric]]
+                        + [None if r["whole"][ch][metric] is None else scale * r["whole"][ch][metric] for _, r in runs_])
+    header = ["channel", "metric"] + [label for label, _ in runs_]
     style.write_csv(out / "tractor_flexible_validation.csv", header, rows)
-    return (f"The validation case's whole record against `{rig['measured']}` (**synthetic**: made from the rigid "
-            "model with other parameters, so it cannot favour elasticity; replace it with measured curves):\n\n"
+    return (f"The validation case's whole record against `{runs_[0][1]['measured']}` (**synthetic**: made from the "
+            "rigid model with other parameters, so it cannot favour elasticity; replace it with measured curves). "
+            "'rigid': the calibrated model as validated; 'body twin': its body replaced by the FE structure's rigid "
+            "twin (the FE inertias); 'flexible body': by the flexible body. The cabin is the calibrated rigid one "
+            "in all three, so twin against flexible is elasticity alone, rigid against twin the inertia:\n\n"
             + style.markdown_table(header, rows))
 
 
@@ -213,16 +229,16 @@ def section(out: Path, quick: bool, study: dict | None = None, overrides: dict |
     res = run(quick, study, out, overrides)
     p = runs.params("tractor", overrides or {})
     body = FB.build(p)
-    twin_ov = S.rigid_twin_overrides(overrides)
+    J = np.diag(body.inertia_kg_m2())
     parts = [f"The tractor body as a Craig-Bampton reduced FE body in Exudyn's floating frame of reference "
              f"(`--set body=flexible`; docs/flexible_body.md): {body.info['n_nodes']} nodes, "
-             f"{body.n_coordinates} reduced coordinates"]
-    parts[0] += (". It is compared with its **rigid twin**, the rigid body with the FE body's inertia (roll "
-                 f"{twin_ov['body.roll_inertia_kg_m2']:.0f}, pitch {twin_ov['body.pitch_inertia_kg_m2']:.0f}, yaw "
-                 f"{twin_ov['body.yaw_inertia_kg_m2']:.0f} kg m2 against the calibrated "
-                 f"{p['body.roll_inertia_kg_m2']:.0f}, {p['body.pitch_inertia_kg_m2']:.0f}, "
-                 f"{p['body.yaw_inertia_kg_m2']:.0f}; mass and centre of mass are equal), so that what differs is "
-                 "elasticity alone.")
+             f"{body.n_coordinates} reduced coordinates. It is compared with its **rigid twin** "
+             "(`--set body=rigid-twin`): a rigid body with the FE structure's mass, centre of mass and full "
+             "inertia tensor, the flexible body made infinitely stiff, so that what differs is elasticity alone; "
+             "the cabin likewise (`cabin=rigid-twin` against `cabin=flexible`, docs/flexible_cabin.md). The FE "
+             f"body's inertias roll {J[0]:.0f}, pitch {J[1]:.0f}, yaw {J[2]:.0f} kg m2 differ from the calibrated "
+             f"rigid body's {p['body.roll_inertia_kg_m2']:.0f}, {p['body.pitch_inertia_kg_m2']:.0f}, "
+             f"{p['body.yaw_inertia_kg_m2']:.0f} (docs/flexible_body.md), hence the 'rigid (calibrated)' column."]
     modal_text, mstat = modal_section(out, res)
     parts += ["### Modes: rigid, rigid twin and flexible", modal_text]
     parts += ["### Convergence with the number of fixed-interface modes", convergence_table(out, res, overrides)]
@@ -260,6 +276,13 @@ def section(out: Path, quick: bool, study: dict | None = None, overrides: dict |
               f"Seat a_w (Wk): rigid twin {sstat['aw'][0]:.3f} m/s2, flexible {sstat['aw'][1]:.3f} m/s2 "
               f"({100 * (sstat['aw'][1] / sstat['aw'][0] - 1):+.1f} %)."]
     text = conclusion(mstat, mrows, astat, sstat, rtf)
+    vs = validation_stat(res)
+    text += (f"\n- **Against the measured curves** (synthetic here): the flexible body moves R by at most "
+             f"{vs['elastic']:.1f} points from its rigid twin, while the twin's inertias move it by up to "
+             f"{vs['inertia']:.1f} points from the calibrated rigid body: the body's mass properties matter more "
+             "than its elasticity for this comparison." if vs["elastic"] < vs["inertia"] else
+             f"\n- **Against the measured curves** (synthetic here): the flexible body moves R by up to "
+             f"{vs['elastic']:.1f} points from its rigid twin, more than the inertias do ({vs['inertia']:.1f}).")
     if cabin_rows is not None:
         text += "\n" + cabin_conclusion(mstat, cabin_rows, both_rows, res)
     parts += ["### Where flexibility matters", text]
@@ -268,9 +291,10 @@ def section(out: Path, quick: bool, study: dict | None = None, overrides: dict |
 
 def asymmetry_bullet(a) -> str:
     raw = (f"- **Left-right difference** at the front bushings on the body (right against left peak, where the paper "
-           f"measured, its Figures 9 and 10): rigid twin {a['twin'][0]:+.1f} %, flexible body {a['flexible'][0]:+.1f} %, "
-           f"flexible body with the tanks on the right {a['tanks'][0]:+.1f} %; after the validation case's "
-           f"{a['lowpass']}: {a['twin'][1]:+.1f}, {a['flexible'][1]:+.1f} and {a['tanks'][1]:+.1f} %. ")
+           f"measured, its Figures 9 and 10): rigid twin {a['twin'][0]:+.1f} %, flexible body {a['flexible'][0]:+.1f} %; "
+           f"with the tanks on the right: rigid twin {a['twin_tanks'][0]:+.1f} %, flexible {a['tanks'][0]:+.1f} %; "
+           f"after the validation case's {a['lowpass']}: {a['twin'][1]:+.1f}, {a['flexible'][1]:+.1f}, "
+           f"{a['twin_tanks'][1]:+.1f} and {a['tanks'][1]:+.1f} %. ")
     if a["tanks"][0] < -5 and abs(a["tanks"][1]) < 0.5 * abs(a["tanks"][0]):
         raw += ("The flexible body, more so with the one-sided tank, gives the paper's sign (smaller peaks on the "
                 "right), but in the short bursts of its elastic response, which the low-pass removes; in the band the "
@@ -302,8 +326,8 @@ def verdict(seat_peak_pct, sstat, rtf) -> str:
     aw = 100 * (sstat["aw"][1] / sstat["aw"][0] - 1)
     cost = f"and costs {rtf[0] / rtf[1]:.1f} x the computing time of the rigid twin"
     if abs(aw) < 3 and abs(seat_peak_pct) < 3:
-        return ("- **Verdict**: for ride comfort (seat a_w, seat peaks) a rigid body with the FE body's inertia is "
-                f"enough here (a_w {aw:+.1f} %, bump peak {seat_peak_pct:+.1f} %); the flexible body matters for the "
+        return ("- **Verdict**: for ride comfort (seat a_w, seat peaks) the rigid twin (a rigid body with the FE "
+                f"body's mass properties) is enough here (a_w {aw:+.1f} %, bump peak {seat_peak_pct:+.1f} %); the flexible body matters for the "
                 f"body's own vibration in the upper bands and the loads at the mounts, {cost}.")
     return (f"- **Verdict**: the flexible body changes the seat's comfort values (a_w {aw:+.1f} %, bump peak "
             f"{seat_peak_pct:+.1f} %): use it for comfort studies of this tractor, {cost}.")
@@ -328,7 +352,9 @@ def conclusion(mstat, mrows, astat, sstat, rtf) -> str:
         f"{first:.1f} Hz" + (", far above the cab mounts' 1-20 Hz." if first and first > 30 else "."),
         f"- **Bump track**: body peaks at the mounts change by {min(body_peaks):+.1f} to {max(body_peaks):+.1f} %, "
         f"cabin peaks by {min(cab_peaks):+.1f} to {max(cab_peaks):+.1f} %, cabin floor {floor:+.1f} %, seat "
-        f"{seat:+.1f} %. R between the two runs is {min(r[4] for r in mrows):.1f} % or more.",
+        f"{seat:+.1f} %. R between the two runs is {min(r[4] for r in mrows):.1f} % or more. The largest body changes "
+        "are short bursts of the body's elastic response when the cab's rear spring-dampers reach their stops "
+        "(the low-passed peaks in the left-right table).",
         asymmetry_bullet(astat),
         f"- **ISO 5008 spectra**: up to {body_hi:.1f} dB difference in the body's bands from 25 Hz up, "
         f"{seat_lo:.1f} dB at most at the seat up to 20 Hz; seat a_w changes by "

@@ -1,9 +1,9 @@
 """Rigid against flexible tractor body (and cabin): modes, the bump-track run at the four mounts, mode-count
 convergence, a one-sided tank mass, the validation case, and the ISO 5008 rough-track spectra.
 
-The comparison is made against the **rigid twin**: the rigid body and cabin with their FE structures'
-inertias (``rigid_equivalent`` of :mod:`mbs.models.tractor.flexible_body` and ``flexible_cabin``; mass and
-centre of mass are equal already), so that what differs is elasticity and nothing else. The calibrated rigid tractor (pitch inertia
+The comparison is made against the **rigid twin** (``body.structure = cabin.structure = rigid-twin``): rigid
+bodies with the FE structures' mass, centre of mass and full inertia tensor, i.e. the flexible bodies made
+infinitely stiff, so that what differs is elasticity and nothing else. The calibrated rigid tractor (pitch inertia
 4100 kg m2 against the FE body's 3430) is shown beside it. Numbers: ``data/studies/tractor_flexible.toml``.
 Each run is one :class:`mbs.studies.runner.Case`.
 """
@@ -19,6 +19,7 @@ from mbs.studies import tractor_rides as R
 
 STUDY_FILE = DATA_DIR / "studies" / "tractor_flexible.toml"
 FLEX = {"body.structure": "flexible"}
+TWIN = {"body.structure": "rigid-twin", "cabin.structure": "rigid-twin"}
 MOUNTS = R.MOUNTS
 CHANNELS = [f"body_{m}" for m in MOUNTS] + [f"cabin_{m}" for m in MOUNTS] + ["cabin_floor", "seat"]
 
@@ -36,18 +37,6 @@ def settings(path=STUDY_FILE) -> dict:
     return out
 
 
-def rigid_twin_overrides(base: dict | None = None) -> dict:
-    """The rigid body's and the rigid cabin's inertias set to their FE structures' (mass and centre of mass
-    are equal already)."""
-    from mbs.models import subfile_overrides
-    from mbs.models.tractor import flexible_body as FB
-    from mbs.models.tractor import flexible_cabin as FC
-    p = runs.params("tractor", base or {})
-    fb = FB.load_params(p["body.flexible_properties"], subfile_overrides(p, "body.flexible."))
-    fc = FC.load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
-    return FB.build(p, fb).rigid_inertia_overrides("body") | FC.build(p, fc).rigid_inertia_overrides("cabin")
-
-
 def default_modes_count(base: dict | None = None) -> int:
     """The flexible body file's ``reduction.modes_count`` (with the ``--set body.flexible.*`` overrides)."""
     from mbs.models import subfile_overrides
@@ -61,11 +50,12 @@ def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> lis
     s = settings(path)
     base = {T.ALIASES.get(k, k): v for k, v in (base or {}).items()}
     base["body.structure"] = base["cabin.structure"] = "rigid"     # the rigid side, whatever --set says
-    twin = dict(base, **rigid_twin_overrides(base))
+    twin = dict(base, **TWIN)
     flex = dict(twin, **FLEX)
     cabin = dict(twin, **{"cabin.structure": "flexible"})
     both = dict(flex, **{"cabin.structure": "flexible"})
     fmax = float(s["modal.f_max_Hz"])
+    tanks = {"body.flexible.nonstructural.tanks_side": s["asymmetry.tanks_side"]}
     dur = float(s["bump.quick_duration_s"]) if quick else None
     out = [{"id": "modal-rigid", "kind": "modal", "overrides": base, "f_max_Hz": 30.0},
            {"id": "modal-rigid-twin", "kind": "modal", "overrides": twin, "f_max_Hz": 30.0},
@@ -77,15 +67,18 @@ def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> lis
     out += [{"id": "modal-flexible-cabin", "kind": "modal", "overrides": cabin, "f_max_Hz": 30.0},
             dict(bump, id="bump-flexible-cabin", overrides=cabin), dict(bump, id="bump-flexible-both", overrides=both)]
     out += [dict(bump, id="bump-rigid", overrides=base),
-            dict(bump, id=f"bump-flexible-tanks-{s['asymmetry.tanks_side']}",
-                 overrides=dict(flex, **{"body.flexible.nonstructural.tanks_side": s["asymmetry.tanks_side"]}))]
+            dict(bump, id=f"bump-flexible-tanks-{s['asymmetry.tanks_side']}", overrides=dict(flex, **tanks)),
+            dict(bump, id=f"bump-rigid-twin-tanks-{s['asymmetry.tanks_side']}", overrides=dict(twin, **tanks))]
     counts = [n for n in s["convergence.modes_counts"] if n != default_modes_count(base)]   # that one is 'flexible'
     out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **{"body.flexible.reduction.modes_count": n}))
             for n in counts]
     out += [{"id": f"modal-flexible-modes-{n}", "kind": "modal", "f_max_Hz": fmax,
              "overrides": dict(flex, **{"body.flexible.reduction.modes_count": n})} for n in counts]
+    # against the measured file: the calibrated model as it is validated, with the body switched (the cabin
+    # stays the calibrated rigid one), and the body's rigid twin to tell inertia from elasticity
     out += [{"id": f"validation-{name}", "kind": "validation", "case": s["validation.case"], "overrides": ov}
-            for name, ov in (("rigid", base), ("flexible", flex))]
+            for name, ov in (("rigid", base), ("rigid-twin", dict(base, **{"body.structure": "rigid-twin"})),
+                             ("flexible", dict(base, **FLEX)))]
     rough = next(c for c in R.cases() if c["id"] == "rough")
     out += [{"id": "iso5008-rigid-twin", "kind": "iso5008", "ride": dict(rough, overrides=twin)},
             {"id": "iso5008-flexible", "kind": "iso5008", "ride": dict(rough, overrides=flex)},

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from mbs import force_elements as fe
-from mbs.bodies import part, rod_part
+from mbs.bodies import part, rod_part, tensor_part
 from mbs.curves import read_curve
 from mbs.models import subfile_overrides
 
@@ -24,13 +24,18 @@ def rear_static_load_N(p) -> float:
 
 
 def build(asm, p):
-    """``cabin.structure``: 'rigid' (one rigid body) or 'flexible' (the reduced FE cab structure of
-    :mod:`.flexible_cabin`, whose interfaces sit at the points used below)."""
+    """``cabin.structure``: 'rigid' (one rigid body), 'flexible' (the reduced FE cab structure of
+    :mod:`.flexible_cabin`, whose interfaces sit at the points used below) or 'rigid-twin' (a rigid body with
+    that structure's mass, centre of mass and inertia tensor)."""
     mbs, el = asm.mbs, asm.elements
-    if p["cabin.structure"] == "flexible":
+    if p["cabin.structure"] in ("flexible", "rigid-twin"):
         from mbs.models.tractor import flexible_cabin
         fp = flexible_cabin.load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
-        asm.flexible_body("cabin", flexible_cabin.build(p, fp))
+        reduced = flexible_cabin.build(p, fp)
+        if p["cabin.structure"] == "flexible":
+            asm.flexible_body("cabin", reduced)
+        else:                                            # the FE structure made infinitely stiff
+            asm.body("cabin", [tensor_part(reduced.mass_kg, reduced.inertia_kg_m2(), reduced.com)])
     else:
         asm.body("cabin", [part(p["cabin.mass_kg"], [p["cabin.roll_inertia_kg_m2"], p["cabin.pitch_inertia_kg_m2"],
                                                        p["cabin.yaw_inertia_kg_m2"]],

@@ -1,6 +1,8 @@
 """Chassis template: the tractor body with the unsuspended rear axle.
 
 - ``body.structure = rigid``: one rigid body with the rear wheels lumped in.
+- ``body.structure = rigid-twin``: one rigid body with the FE structure's mass, centre of mass and inertia
+  tensor (the flexible body made infinitely stiff), rear wheels lumped in as for ``rigid``;
 - ``body.structure = flexible``: the Craig-Bampton reduced FE body of :mod:`.flexible_body` (castings,
   cab consoles, non-structural masses; mass and centre of mass equal to the rigid body's), and the rear
   wheels as rigid bodies locked to its 'rear wheel left/right' interfaces; the rear tyres act on them.
@@ -10,7 +12,7 @@ from __future__ import annotations
 
 from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
 
-from mbs.bodies import cylinder_part, part
+from mbs.bodies import cylinder_part, part, tensor_part
 from mbs.models import subfile_overrides
 from mbs.models.tractor.tyres import radius_m
 
@@ -35,8 +37,14 @@ def build(asm, p):
             asm.mbs.AddObject(ObjectJointGeneric(name=f"{name} on axle", markerNumbers=[flex.rigid_marker_at(c), mw],
                                                  constrainedAxes=[1] * 6))
         return
-    parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
-                                      p["body.yaw_inertia_kg_m2"]], [p["body.cg_x_m"], 0.0, p["body.cg_z_m"]])]
+    if p["body.structure"] == "rigid-twin":              # the FE structure made infinitely stiff
+        from mbs.models.tractor import flexible_body
+        reduced = flexible_body.build(p, flexible_body.load_params(p["body.flexible_properties"],
+                                                                   subfile_overrides(p, "body.flexible.")))
+        parts = [tensor_part(reduced.mass_kg, reduced.inertia_kg_m2(), reduced.com)]
+    else:
+        parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
+                                          p["body.yaw_inertia_kg_m2"]], [p["body.cg_x_m"], 0.0, p["body.cg_z_m"]])]
     for c in wheels.values():
         parts.append(cylinder_part(p["rear_wheel.mass_kg"], r, REAR_TYRE_WIDTH_M, c))
     asm.body("tractor body", parts)

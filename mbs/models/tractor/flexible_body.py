@@ -282,13 +282,6 @@ _TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m
 _CACHE: dict[str, ReducedBody] = {}
 
 
-def rigid_equivalent(p, fp=None) -> dict:
-    """Overrides that give the rigid body the FE body's inertia about its centre of mass (principal values
-    on the diagonal; the products of inertia, below 2 % of them, are left out): the rigid twin against which
-    the flexible body's effect is measured. Mass and centre of mass (x, z) are equal already."""
-    return build(p, fp).rigid_inertia_overrides("body")
-
-
 def cache_key(p, fp) -> str:
     items = [(k, p[k]) for k in _TRACTOR_KEYS] + sorted(fp.values.items())
     return hashlib.sha1(repr(items).encode()).hexdigest()

@@ -234,13 +234,6 @@ _TRACTOR_KEYS = ("cabin.mass_kg", "cabin.cg_x_m", "cabin.cg_z_m", "cabin.roll_in
 _CACHE: dict[str, ReducedBody] = {}
 
 
-def rigid_equivalent(p, fp=None) -> dict:
-    """Overrides that give the rigid cabin the FE cabin's inertia about its centre of mass (the diagonal; the
-    product xz, 9 % of the roll inertia here, is left out): the rigid twin against which the cabin's
-    elasticity is measured. Mass and centre of mass (x, z) are equal already."""
-    return build(p, fp).rigid_inertia_overrides("cabin")
-
-
 def cache_key(p, fp) -> str:
     items = [(k, p[k]) for k in _TRACTOR_KEYS] + sorted(fp.values.items())
     return hashlib.sha1(repr(items).encode()).hexdigest()
