@@ -35,9 +35,10 @@ import numpy as np
 from mbs import params as P
 from mbs.errors import InputError
 from mbs.flexible import mass as NM
+from mbs.flexible import structure as ST
 from mbs.flexible.body import ReducedBody
-from mbs.flexible.mesh import Box, Material, assemble, voxel_mesh
-from mbs.flexible.reduction import Attachment, Interface, centred_weights, craig_bampton
+from mbs.flexible.mesh import Box, Material, voxel_mesh
+from mbs.flexible.reduction import Attachment, Interface, centred_weights
 from mbs.models import DATA_DIR
 from mbs.models.tractor.tyres import radius_m
 
@@ -295,12 +296,7 @@ def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
         fp = load_params(fp)
     if n_modes is not None:
         fp = fp.with_overrides({"reduction.modes_count": n_modes}, SCHEMA)
-    key = cache_key(p, fp)
-    if key not in _CACHE:
-        from threadpoolctl import threadpool_limits
-        with threadpool_limits(1):          # one BLAS thread: faster on a busy 2-core machine (pyproject note)
-            _CACHE[key] = _build(p, fp)
-    return _CACHE[key]
+    return ST.cached(_CACHE, cache_key(p, fp), lambda: _build(p, fp))
 
 
 def _build(p, fp) -> ReducedBody:
@@ -318,8 +314,7 @@ def _build(p, fp) -> ReducedBody:
     masses, details, node_sets = calibrate_nonstructural(fp, sm, boxes, p["body.mass_kg"], p["body.cg_x_m"],
                                                          p["body.cg_z_m"])
     t1 = time.perf_counter()
-    K, M = assemble(sm, NM.element_density(sm, boxes, SMEARED, masses))
-    M = (M + NM.lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
+    K, M = ST.assemble_structure(sm, boxes, SMEARED, node_sets, masses)
     t2 = time.perf_counter()
     R = fp["reduction.interface_radius_m"]
     attachments, members = {}, {}
@@ -343,22 +338,5 @@ def _build(p, fp) -> ReducedBody:
         centre = np.mean([attachments[n].point for n in names], axis=0)
         w = centred_weights(sm.nodes[nodes], centre, f"interface '{iface}'")
         interfaces.append(Interface(iface, coupling, n_masters, nodes, w, centre))
-    red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), reference_interface(fp))
-    t3 = time.perf_counter()
-    body = ReducedBody("tractor body", sm.nodes, K, M, red, interfaces, attachments,
-                       damping_ratio=fp["reduction.damping_ratio"], surface_quads=sm.surface_quads())
-    body.cms()                                      # the FFRF matrices, once
-    t4 = time.perf_counter()
-    body.info = {
-        "nonstructural": details, "n_nodes": sm.n_nodes, "n_elements": int(sm.hexes.shape[1]),
-        "n_dof": 3 * sm.n_nodes, "parts": [b.name for b in boxes],
-        "part_mass_kg": {b.name: float((sm.element_volumes() * b.material.density_kg_m3)[sm.part == i].sum())
-                         for i, b in enumerate(boxes)},
-        "timings_s": {"mesh_and_calibration": t1 - t0, "assembly": t2 - t1, "reduction": t3 - t2,
-                      **{f"reduction.{k}": v for k, v in red.timings_s.items()}, "ffrf_matrices": t4 - t3,
-                      "total": t4 - t0},
-        "rigid_body": {"mass_kg": p["body.mass_kg"], "cg_x_m": p["body.cg_x_m"], "cg_z_m": p["body.cg_z_m"],
-                       "inertia_kg_m2": [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
-                                         p["body.yaw_inertia_kg_m2"]]},
-        "mesh": sm}
-    return body
+    return ST.reduce_structure("tractor body", p, "body", fp, sm, boxes, K, M, interfaces, attachments,
+                               reference_interface(fp), details, t0, t1, t2)

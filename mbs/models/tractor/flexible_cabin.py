@@ -38,9 +38,10 @@ import numpy as np
 from mbs import params as P
 from mbs.errors import InputError
 from mbs.flexible import mass as NM
+from mbs.flexible import structure as ST
 from mbs.flexible.body import ReducedBody
-from mbs.flexible.mesh import Box, Material, assemble, voxel_mesh
-from mbs.flexible.reduction import Attachment, Interface, centred_weights, craig_bampton
+from mbs.flexible.mesh import Box, Material, voxel_mesh
+from mbs.flexible.reduction import Attachment, Interface, centred_weights
 from mbs.models import DATA_DIR
 
 NAME = "cabin"
@@ -247,12 +248,7 @@ def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
         fp = load_params(fp)
     if n_modes is not None:
         fp = fp.with_overrides({"reduction.modes_count": n_modes}, SCHEMA)
-    key = cache_key(p, fp)
-    if key not in _CACHE:
-        from threadpoolctl import threadpool_limits
-        with threadpool_limits(1):   # one BLAS thread: faster on a busy 2-core machine
-            _CACHE[key] = _build(p, fp)
-    return _CACHE[key]
+    return ST.cached(_CACHE, cache_key(p, fp), lambda: _build(p, fp))
 
 
 def _build(p, fp) -> ReducedBody:
@@ -268,8 +264,7 @@ def _build(p, fp) -> ReducedBody:
     masses, details, node_sets = calibrate_nonstructural(fp, sm, boxes, p["cabin.mass_kg"], p["cabin.cg_x_m"],
                                                          p["cabin.cg_z_m"])
     t1 = time.perf_counter()
-    K, M = assemble(sm, NM.element_density(sm, boxes, SMEARED, masses))
-    M = (M + NM.lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
+    K, M = ST.assemble_structure(sm, boxes, SMEARED, node_sets, masses)
     t2 = time.perf_counter()
     attachments, interfaces = {}, []
     for name, point in pts.items():
@@ -284,26 +279,5 @@ def _build(p, fp) -> ReducedBody:
         w = centred_weights(sm.nodes[nodes], point, f"{fp.path}: {key}: attachment '{name}'")
         attachments[name] = Attachment(name, point, name, nodes, w)
         interfaces.append(Interface(name, coupling, n_masters, nodes, w, point))
-    try:
-        red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), REFERENCE)
-    except InputError as exc:                                # e.g. two interfaces sharing nodes
-        raise InputError(f"{fp.path}: reduction.*: {exc}") from None
-    t3 = time.perf_counter()
-    body = ReducedBody("cabin", sm.nodes, K, M, red, interfaces, attachments,
-                       damping_ratio=fp["reduction.damping_ratio"], surface_quads=sm.surface_quads())
-    body.cms()                                      # the FFRF matrices, once
-    t4 = time.perf_counter()
-    vol = sm.element_volumes()
-    body.info = {
-        "nonstructural": details, "n_nodes": sm.n_nodes, "n_elements": int(sm.hexes.shape[1]),
-        "n_dof": 3 * sm.n_nodes, "parts": [b.name for b in boxes],
-        "part_mass_kg": {b.name: float((vol * b.material.density_kg_m3)[sm.part == i].sum())
-                         for i, b in enumerate(boxes)},
-        "timings_s": {"mesh_and_calibration": t1 - t0, "assembly": t2 - t1, "reduction": t3 - t2,
-                      **{f"reduction.{k}": v for k, v in red.timings_s.items()}, "ffrf_matrices": t4 - t3,
-                      "total": t4 - t0},
-        "rigid_body": {"mass_kg": p["cabin.mass_kg"], "cg_x_m": p["cabin.cg_x_m"], "cg_z_m": p["cabin.cg_z_m"],
-                       "inertia_kg_m2": [p["cabin.roll_inertia_kg_m2"], p["cabin.pitch_inertia_kg_m2"],
-                                         p["cabin.yaw_inertia_kg_m2"]]},
-        "mesh": sm}
-    return body
+    return ST.reduce_structure("cabin", p, "cabin", fp, sm, boxes, K, M, interfaces, attachments,
+                               REFERENCE, details, t0, t1, t2)
