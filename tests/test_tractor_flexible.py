@@ -54,6 +54,8 @@ def test_property_file_overrides_reach_the_flexible_body(p_rigid):
     m = T.build(p)
     flex = m.flexible["tractor body"]
     assert flex.body.n_coordinates == 30 + 4          # 30 interface (static) modes + 4 fixed-interface modes
+    from mbs.models.tractor import flexible_body as FB
+    assert FB.for_tractor(p) is flex.body              # what the report describes is what the model runs
     assert flex.body.info["nonstructural"]["items"]["tanks"]["centre_m"][1] == pytest.approx(0.0, abs=1e-9)
 
 

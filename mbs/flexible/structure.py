@@ -4,6 +4,7 @@ record (``ReducedBody.info``), and a per-process cache."""
 
 from __future__ import annotations
 
+import hashlib
 import time
 
 from mbs.errors import InputError
@@ -11,6 +12,12 @@ from mbs.flexible import mass as NM
 from mbs.flexible.body import ReducedBody
 from mbs.flexible.mesh import assemble
 from mbs.flexible.reduction import craig_bampton
+
+
+def cache_key(p, keys, fp) -> str:
+    """A hash of the model parameters ``keys`` of ``p`` the structure is built from and of its own file ``fp``."""
+    items = [(k, p[k]) for k in keys] + sorted(fp.values.items())
+    return hashlib.sha1(repr(items).encode()).hexdigest()
 
 
 def cached(cache: dict, key: str, build):

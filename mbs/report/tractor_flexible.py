@@ -228,7 +228,7 @@ def section(out: Path, quick: bool, study: dict | None = None, overrides: dict |
     from mbs.models.tractor import flexible_body as FB
     res = run(quick, study, out, overrides)
     p = runs.params("tractor", overrides or {})
-    body = FB.build(p)
+    body = FB.for_tractor(p)
     J = np.diag(body.inertia_kg_m2())
     parts = [f"The tractor body as a Craig-Bampton reduced FE body in Exudyn's floating frame of reference "
              f"(`--set body=flexible`; docs/flexible_body.md): {body.info['n_nodes']} nodes, "

@@ -39,10 +39,8 @@ def settings(path=STUDY_FILE) -> dict:
 
 def default_modes_count(base: dict | None = None) -> int:
     """The flexible body file's ``reduction.modes_count`` (with the ``--set body.flexible.*`` overrides)."""
-    from mbs.models import subfile_overrides
     from mbs.models.tractor import flexible_body as FB
-    p = runs.params("tractor", base or {})
-    return int(FB.load_params(p["body.flexible_properties"], subfile_overrides(p, "body.flexible."))["reduction.modes_count"])
+    return int(FB.params_for(runs.params("tractor", base or {}))["reduction.modes_count"])
 
 
 def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> list[dict]:

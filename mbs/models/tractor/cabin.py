@@ -8,7 +8,6 @@ import numpy as np
 from mbs import force_elements as fe
 from mbs.bodies import part, rod_part, tensor_part
 from mbs.curves import read_curve
-from mbs.models import subfile_overrides
 
 SIDES = (("left", 1.0), ("right", -1.0))
 G = 9.81
@@ -30,8 +29,7 @@ def build(asm, p):
     mbs, el = asm.mbs, asm.elements
     if p["cabin.structure"] in ("flexible", "rigid-twin"):
         from mbs.models.tractor import flexible_cabin
-        fp = flexible_cabin.load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
-        reduced = flexible_cabin.build(p, fp)
+        reduced = flexible_cabin.for_tractor(p)
         if p["cabin.structure"] == "flexible":
             asm.flexible_body("cabin", reduced)
         else:                                            # the FE structure made infinitely stiff

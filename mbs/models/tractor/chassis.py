@@ -13,7 +13,6 @@ from __future__ import annotations
 from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
 
 from mbs.bodies import cylinder_part, part, tensor_part
-from mbs.models import subfile_overrides
 from mbs.models.tractor.tyres import radius_m
 
 REAR_TYRE_WIDTH_M = 0.65   # 650/65R38: only its share of the wheel inertia depends on it
@@ -27,9 +26,7 @@ def build(asm, p):
         asm.points[f"rear wheel {side}"] = c
     if p["body.structure"] == "flexible":
         from mbs.models.tractor import flexible_body
-        reduced = flexible_body.build(p, flexible_body.load_params(p["body.flexible_properties"],
-                                                                   subfile_overrides(p, "body.flexible.")))
-        flex = asm.flexible_body("tractor body", reduced)
+        flex = asm.flexible_body("tractor body", flexible_body.for_tractor(p))
         for side, c in wheels.items():
             name = f"rear wheel {side}"
             wheel = asm.body(name, [cylinder_part(p["rear_wheel.mass_kg"], r, REAR_TYRE_WIDTH_M, c)])
@@ -39,8 +36,7 @@ def build(asm, p):
         return
     if p["body.structure"] == "rigid-twin":              # the FE structure made infinitely stiff
         from mbs.models.tractor import flexible_body
-        reduced = flexible_body.build(p, flexible_body.load_params(p["body.flexible_properties"],
-                                                                   subfile_overrides(p, "body.flexible.")))
+        reduced = flexible_body.for_tractor(p)
         parts = [tensor_part(reduced.mass_kg, reduced.inertia_kg_m2(), reduced.com)]
     else:
         parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],

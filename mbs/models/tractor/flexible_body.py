@@ -26,7 +26,6 @@ bodies fixed to the 'rear wheel left/right' interfaces, so that their tyres act 
 
 from __future__ import annotations
 
-import hashlib
 import time
 from pathlib import Path
 
@@ -283,9 +282,15 @@ _TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m
 _CACHE: dict[str, ReducedBody] = {}
 
 
-def cache_key(p, fp) -> str:
-    items = [(k, p[k]) for k in _TRACTOR_KEYS] + sorted(fp.values.items())
-    return hashlib.sha1(repr(items).encode()).hexdigest()
+def params_for(p) -> P.Params:
+    """The property file the tractor parameters ``p`` name (body.flexible_properties) with their ``--set body.flexible.*``."""
+    from mbs.models import subfile_overrides
+    return load_params(p["body.flexible_properties"], subfile_overrides(p, "body.flexible."))
+
+
+def for_tractor(p) -> ReducedBody:
+    """The reduced structure the tractor parameters ``p`` ask for."""
+    return build(p, params_for(p))
 
 
 def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
@@ -296,7 +301,7 @@ def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
         fp = load_params(fp)
     if n_modes is not None:
         fp = fp.with_overrides({"reduction.modes_count": n_modes}, SCHEMA)
-    return ST.cached(_CACHE, cache_key(p, fp), lambda: _build(p, fp))
+    return ST.cached(_CACHE, ST.cache_key(p, _TRACTOR_KEYS, fp), lambda: _build(p, fp))
 
 
 def _build(p, fp) -> ReducedBody:

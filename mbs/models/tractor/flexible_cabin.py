@@ -29,7 +29,6 @@ bushing with torsion acts there), the floor sensor (RBE3, translations, sensor o
 
 from __future__ import annotations
 
-import hashlib
 import time
 from pathlib import Path
 
@@ -235,9 +234,15 @@ _TRACTOR_KEYS = ("cabin.mass_kg", "cabin.cg_x_m", "cabin.cg_z_m", "cabin.roll_in
 _CACHE: dict[str, ReducedBody] = {}
 
 
-def cache_key(p, fp) -> str:
-    items = [(k, p[k]) for k in _TRACTOR_KEYS] + sorted(fp.values.items())
-    return hashlib.sha1(repr(items).encode()).hexdigest()
+def params_for(p) -> P.Params:
+    """The property file the tractor parameters ``p`` name (cabin.flexible_properties) with their ``--set cabin.flexible.*``."""
+    from mbs.models import subfile_overrides
+    return load_params(p["cabin.flexible_properties"], subfile_overrides(p, "cabin.flexible."))
+
+
+def for_tractor(p) -> ReducedBody:
+    """The reduced structure the tractor parameters ``p`` ask for."""
+    return build(p, params_for(p))
 
 
 def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
@@ -248,7 +253,7 @@ def build(p, fp=None, n_modes: int | None = None) -> ReducedBody:
         fp = load_params(fp)
     if n_modes is not None:
         fp = fp.with_overrides({"reduction.modes_count": n_modes}, SCHEMA)
-    return ST.cached(_CACHE, cache_key(p, fp), lambda: _build(p, fp))
+    return ST.cached(_CACHE, ST.cache_key(p, _TRACTOR_KEYS, fp), lambda: _build(p, fp))
 
 
 def _build(p, fp) -> ReducedBody:
