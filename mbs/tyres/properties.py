@@ -19,6 +19,7 @@ from pathlib import Path
 from mbs.constants import GRAVITY_M_S2   # the value the shipped damping coefficients were derived with
 from mbs.errors import InputError
 from mbs.readers.toml_tables import INTEGER, NONNEGATIVE, POSITIVE, POSITIVE_LIST, read_toml, value_tables
+from mbs.tyres import flexible_ring_data, rigid_ring_data
 from mbs.tyres.curve_family import CurveFamily, read_curve_family
 from mbs.tyres.vertical import VerticalCharacteristic
 
@@ -50,6 +51,13 @@ SCHEMA: dict[str, str] = {
 }
 META_KEYS = ("kind", "name", "size", "curves_file")
 
+#: optional tables: read and checked when present, required complete only by the tyre model that uses
+#: them (:meth:`TyreProperties.section`), so a file without belt data still serves the enveloping tyre
+OPTIONAL_SECTIONS: dict[str, dict[str, str]] = {
+    "rigid_ring": rigid_ring_data.SCHEMA,
+    "flexible_ring": flexible_ring_data.SCHEMA,
+}
+
 
 @dataclass(frozen=True)
 class TyreProperties:
@@ -67,6 +75,16 @@ class TyreProperties:
             return self.values[key]
         except KeyError:
             raise InputError(f"{self.path}: no tyre property '{key}'") from None
+
+    def section(self, name: str, needed_by: str) -> dict:
+        """The complete optional table ``name`` as {key without the table name: value}; InputError naming
+        the file and the first missing key otherwise (``needed_by``: the model that asked)."""
+        schema = OPTIONAL_SECTIONS[name]
+        missing = sorted(k for k in schema if k not in self.values)
+        if missing:
+            have = "has no [" + name + "] table" if len(missing) == len(schema) else f"misses key '{missing[0]}'"
+            raise InputError(f"{self.path}: {have}, needed by {needed_by} (keys: {', '.join(sorted(schema))})")
+        return {k.split(".", 1)[1]: self.values[k] for k in schema}
 
     @property
     def unloaded_radius_m(self) -> float:
@@ -129,7 +147,12 @@ def load_tyre(name_or_path) -> TyreProperties:
     unknown_meta = sorted(set(meta) - set(META_KEYS))
     if unknown_meta:
         raise InputError(f"{path}: [meta] unknown key '{unknown_meta[0]}' (known: {', '.join(META_KEYS)})")
+    optional = {name: doc.pop(name) for name in OPTIONAL_SECTIONS if name in doc}
     values, sources = value_tables(doc, path, SCHEMA)
+    for name, table in optional.items():
+        v, src = value_tables({name: table}, path, OPTIONAL_SECTIONS[name], require_all=False)
+        values.update(v)
+        sources.update(src)
     curves_path = (path.parent / meta["curves_file"]).resolve()
     curves = read_curve_family(curves_path)
     ref_p = values["load.reference_pressure_bar"]
