@@ -1,0 +1,291 @@
+"""The rigid-ring tyre (mbs/tyres/rigid_ring.py) against closed forms, its own series construction and
+the enveloped tyre it reduces to without belt mass.
+
+Independent references: the natural frequencies of a rigid ring on linear springs (sqrt(k/m) on a fixed
+rim; hand-built 2 x 2 and 3 x 3 matrices with the tread on the road), the tyre's own load-deflection
+curve, energy conservation, the steady drift of a tyre under a side force (slip angle = F / C_alpha).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+exu = pytest.importorskip("exudyn")
+
+from mbs import solver                                   # noqa: E402
+from mbs.errors import InputError                        # noqa: E402
+from mbs.tyres import EnvelopedRadialTyre, load_tyre     # noqa: E402
+from mbs.tyres.rig import build_rig                      # noqa: E402
+from mbs.tyres.rigid_ring import RigidRingTyre           # noqa: E402
+
+OV = exu.OutputVariableType
+LEVEL = (np.array([-50.0, 50.0]), np.array([0.0, 0.0]))
+# the paper's small bump (data/roads/bump_track.toml): trapezoid 60 mm high, 0.5 m base, 0.2 m top
+SMALL_BUMP = (np.array([-50.0, 0.0, 0.15, 0.35, 0.5, 50.0]), np.array([0.0, 0.0, 0.06, 0.06, 0.0, 0.0]))
+
+
+def _settings(h=1e-3, T=0.1, rho=0.8):
+    s = solver.settings(time_step_s=h, end_time_s=T, spectral_radius=rho)
+    s.staticSolver.newton.absoluteTolerance = 1e-6    # forces of 1e4 N: 1e-10 is below round-off
+    return s
+
+
+def _variant(name, **changes):
+    """The built-in tyre file with some [rigid_ring] values changed (in memory)."""
+    props = load_tyre(name)
+    values = dict(props.values)
+    for k, v in changes.items():
+        values[f"rigid_ring.{k}"] = v
+    return dataclasses.replace(props, values=values)
+
+
+def _tangent(curve, load):
+    """Slope of the piecewise-linear curve's segment that carries ``load`` (what the linearisation sees)."""
+    d, F = curve.deflection_m, curve.spring_force_N
+    i = int(np.searchsorted(F, load)) - 1
+    return (F[i + 1] - F[i]) / (d[i + 1] - d[i])
+
+
+def _eigen_hz(mbs, s):
+    ev, _ = mbs.ComputeODE2Eigenvalues(s, useSparseSolver=False, numberOfEigenvalues=0,
+                                       computeComplexEigenvalues=False)
+    return np.sort(np.sqrt(np.abs(ev)) / (2 * math.pi))
+
+
+@pytest.mark.parametrize("name", ["rear_520_70R38", "front_380_70R24"])
+def test_free_ring_frequencies_are_sqrt_k_over_m(name):
+    # road far below (no contact) and the tread springs, always attached, made negligible (1 mN/m)
+    tyre = RigidRingTyre(_variant(name, tread_longitudinal_stiffness_N_per_m=1e-3, tread_lateral_stiffness_N_per_m=1e-3))
+    rig = build_rig(tyre, LEVEL, rim_height_m=5.0, x_range=(-5, 5))
+    s = _settings()
+    solver.solve_static(rig.mbs, s)
+    got = _eigen_hz(rig.mbs, s)
+    r = tyre.ring
+    m, Id, Is = r.belt_mass_kg, r.diametral_inertia_kg_m2, r.spin_inertia_kg_m2
+    want = np.sort([math.sqrt(k / j) / (2 * math.pi) for k, j in zip(r.sidewall_stiffness, (m, m, m, Id, Is, Id))])
+    assert got == pytest.approx(want, rel=1e-6)
+    assert np.sort(list(tyre.ring.free_frequencies_hz().values())) == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["rear_520_70R38", "front_380_70R24"])
+def test_loaded_ring_on_the_road_matches_hand_matrices(name):
+    """Rim fixed at the height of the static load, tread pinned to the road (at rest): vertical
+    sqrt((k_bz + k_res)/m); x-windup and lateral-camber coupled through the contact arm a; yaw alone."""
+    tyre = RigidRingTyre(name)
+    W = tyre.properties.reference_load_N
+    rig = build_rig(tyre, LEVEL, load_N=W, x_range=(-5, 5))
+    s = _settings()
+    solver.solve_static(rig.mbs, s)
+    got = _eigen_hz(rig.mbs, s)
+    r = tyre.ring
+    m, Id, Is = r.belt_mass_kg, r.diametral_inertia_kg_m2, r.spin_inertia_kg_m2
+    kx, ky, kz, kcam, kw, kyaw = r.sidewall_stiffness
+    kcx, kcy = r.tread_stiffness_N_per_m
+    a = tyre.radius_m - tyre.residual_deflection(W)
+    k_res = _tangent(tyre.residual, W)
+
+    def pair(K, M):
+        return list(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real) / (2 * math.pi))
+
+    want = [math.sqrt((kz + k_res) / m) / (2 * math.pi), math.sqrt(kyaw / Id) / (2 * math.pi)]
+    want += pair(np.array([[kx + kcx, -kcx * a], [-kcx * a, kw + kcx * a * a]]), np.diag([m, Is]))
+    want += pair(np.array([[ky + kcy, kcy * a], [kcy * a, kcam + kcy * a * a]]), np.diag([m, Id]))
+    assert got == pytest.approx(np.sort(want), rel=1e-6)
+
+
+@pytest.mark.parametrize("pressure", [1.0, 1.6, 2.2])
+def test_static_load_deflection_is_the_tyre_curve(pressure):
+    """Rim on a vertical slider pressed by a load: rim-to-road deflection equals the property curve's
+    (the residual spring is built row by row so that the series is exact, also between rows)."""
+    for load in (4000.0, 16550.0, 30000.0):
+        tyre = RigidRingTyre("rear_520_70R38", pressure)
+        rig = build_rig(tyre, LEVEL, load_N=load, rim="vertical", rim_mass_kg=1.0, x_range=(-5, 5),
+                        rim_height_m=tyre.radius_m - 0.7 * tyre.static_deflection(load))   # the solve finds it
+        solver.solve_static(rig.mbs, _settings())
+        z = rig.mbs.GetObjectOutputBody(rig.rim_body, OV.Position, [0.0, 0.0, 0.0])[2]
+        assert tyre.radius_m - z == pytest.approx(tyre.static_deflection(load), abs=1e-9)
+
+
+def test_undamped_ring_conserves_energy():
+    tyre = RigidRingTyre(_variant("rear_520_70R38", sidewall_damping_ratio=0.0), damping_N_s_per_m=0.0)
+    assert tyre.residual.damping_N_s_per_m == 0.0 and max(tyre.ring.sidewall_damping) == 0.0
+    W = tyre.properties.reference_load_N
+    rig = build_rig(tyre, LEVEL, load_N=W, end_time_s=0.3, x_range=(-5, 5))
+    mbs, h = rig.mbs, rig.handle
+    s = _settings(h=2e-4, T=0.3, rho=1.0)
+    solver.solve_static(mbs, s)
+    node = mbs.GetObject(h.ring["belt"])["nodeNumber"]
+    q0 = np.array(mbs.systemData.GetODE2Coordinates())
+    v0 = np.zeros_like(q0)
+    v0[:3] = [0.2, 0.1, 0.3]           # kick the belt: 0.2 / 0.1 / 0.3 m/s in x, y, z
+    for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+        mbs.systemData.SetODE2Coordinates_t(v0.tolist(), config)
+        mbs.systemData.SetODE2Coordinates(q0.tolist(), config)
+    r = tyre.ring
+    K = np.diag(r.sidewall_stiffness)
+
+    def energy():
+        v = mbs.GetNodeOutput(node, OV.Velocity)
+        w = mbs.GetNodeOutput(node, OV.AngularVelocityLocal)
+        kin = 0.5 * r.belt_mass_kg * v @ v + 0.5 * (r.diametral_inertia_kg_m2 * (w[0] ** 2 + w[2] ** 2)
+                                                     + r.spin_inertia_kg_m2 * w[1] ** 2)
+        disp = np.concatenate([mbs.GetObjectOutput(h.ring["sidewall"], OV.DisplacementLocal),
+                               mbs.GetObjectOutput(h.ring["sidewall"], OV.Rotation)])
+        strain = 0.5 * disp @ K @ disp
+        tread = mbs.GetObjectOutput(h.ring["tread"], OV.Displacement)
+        strain += 0.5 * (r.tread_stiffness_N_per_m[0] * tread[0] ** 2 + r.tread_stiffness_N_per_m[1] * tread[1] ** 2)
+        zb = mbs.GetNodeOutput(node, OV.Position)[2]
+        d = tyre.radius_m - zb
+        dd = np.linspace(0.0, d, 2001)
+        strain += np.trapezoid(tyre.residual.spring_force(dd), dd)
+        return kin + strain
+
+    E0 = energy()
+    energies = []
+    s.timeIntegration.numberOfSteps = 1
+    for k in range(30):
+        s.timeIntegration.startTime = k * 0.01
+        s.timeIntegration.endTime = (k + 1) * 0.01
+        s.timeIntegration.numberOfSteps = 50
+        solver.solve_dynamic(mbs, s)
+        mbs.systemData.SetODE2Coordinates(mbs.systemData.GetODE2Coordinates(), exu.ConfigurationType.Initial)
+        mbs.systemData.SetODE2Coordinates_t(mbs.systemData.GetODE2Coordinates_t(), exu.ConfigurationType.Initial)
+        energies.append(energy())
+    kick = 0.5 * r.belt_mass_kg * (0.2 ** 2 + 0.1 ** 2 + 0.3 ** 2)
+    assert kick > 5.0
+    assert max(abs(e - E0) for e in energies) < 2e-3 * kick
+
+
+def test_side_force_drift_is_the_slip_angle():
+    """A rolling tyre under a constant side force drifts sideways at V tan(alpha), alpha = F / C_alpha
+    (linear slip).  The patch's hold spring (1e-4 of the tread stiffness) takes k y of the force as the rim
+    drifts: 44 N/m x 0.13 m = 6 N of 2000 N at t = 2 s, 0.3 %; the tolerance is 1 %."""
+    tyre = RigidRingTyre("rear_520_70R38")
+    W = tyre.properties.reference_load_N
+    V = 10 / 3.6
+    rig = build_rig(tyre, LEVEL, load_N=W, rim="lateral", rim_mass_kg=50.0, speed_m_s=V, end_time_s=2.0,
+                    x_range=(-5, 10))
+    s = _settings(h=1e-3, T=2.0)
+    solver.solve_static(rig.mbs, s)
+    rig.mbs.SetLoadParameter(rig.rim_load, "loadVector", [0.0, 2000.0, -W])     # from t = 0 on
+    solver.solve_dynamic(rig.mbs, s)
+    vy = rig.mbs.GetSensorStoredData(rig.sensors["rim_vy_m_s"])
+    t = vy[:, 0]
+    late = t > 1.5                                      # > 10 relaxation times sigma / V = 0.15 s
+    C_alpha = tyre.ring.slip_stiffness_per_load[1] * W
+    assert np.mean(vy[late, 2]) == pytest.approx(2000.0 / C_alpha * V, rel=0.01)
+
+
+def test_massless_belt_is_the_enveloped_tyre():
+    """The switch: with the belt's mass 1e-4 of its value, the ring's rim response on the paper's small
+    bump equals the enveloped tyre's (same curve, same damping split into two equal-tau Kelvin elements),
+    and with its real mass it does not."""
+    road = SMALL_BUMP
+    V = 8 / 3.6
+    out = {}
+    for label, tyre in (("ring", RigidRingTyre(_variant("rear_520_70R38", belt_mass_kg=0.0105))),
+                        ("real ring", RigidRingTyre("rear_520_70R38")),
+                        ("enveloped", EnvelopedRadialTyre("rear_520_70R38"))):
+        belt = tyre.ring.belt_mass_kg if hasattr(tyre, "ring") else 0.0     # the same total mass on every rig
+        rig = build_rig(tyre, road, load_N=16550.0, rim="vertical", rim_mass_kg=16550.0 / 9.81 - belt, speed_m_s=V,
+                        end_time_s=3.0, x_start_m=-1.5, x_range=(-2.5, 6.0))
+        s = _settings(h=5e-4, T=3.0)
+        solver.solve_static(rig.mbs, s)
+        solver.solve_dynamic(rig.mbs, s)
+        out[label] = rig.mbs.GetSensorStoredData(rig.sensors["rim_z_m"])[:, 3]
+    peak = np.max(np.abs(out["enveloped"] - out["enveloped"][0]))
+    assert peak > 0.02
+    diff = {k: np.max(np.abs(out[k] - out["enveloped"])) / peak for k in ("ring", "real ring")}
+    assert diff["ring"] < 0.01
+    assert diff["real ring"] > 3 * diff["ring"]
+
+
+def test_missing_or_bad_belt_data_is_one_line():
+    props = load_tyre("rear_520_70R38")
+    values = {k: v for k, v in props.values.items() if k != "rigid_ring.belt_mass_kg"}
+    with pytest.raises(InputError, match=r"rear_520_70R38.toml: misses key 'rigid_ring.belt_mass_kg', needed by "
+                                         r"tyre model 'rigid-ring'"):
+        RigidRingTyre(dataclasses.replace(props, values=values))
+    values = {k: v for k, v in props.values.items() if not k.startswith("rigid_ring.")}
+    with pytest.raises(InputError, match=r"has no \[rigid_ring\] table"):
+        RigidRingTyre(dataclasses.replace(props, values=values))
+    with pytest.raises(InputError, match="sidewall_vertical_stiffness_N_per_m .* must exceed"):
+        RigidRingTyre(_variant("rear_520_70R38", sidewall_vertical_stiffness_N_per_m=5e5))
+    # the enveloped tyre does not need the table
+    EnvelopedRadialTyre(dataclasses.replace(props, values=values))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("belt_mass_kg = { value = 0.0, source = \"x\" }", "rigid_ring.belt_mass_kg"),
+    ("belt_mass_kg = { value = -5.0, source = \"x\" }", "rigid_ring.belt_mass_kg"),
+    ("sidewall_yaw_stiffness_N_m_per_rad = { value = 0, source = \"x\" }", "rigid_ring.sidewall_yaw_stiffness"),
+    ("belt_colour = { value = 1.0, source = \"x\" }", "rigid_ring.belt_colour: unknown key"),
+])
+def test_bad_values_in_the_file_name_the_key(tmp_path, text, message):
+    from mbs.tyres.properties import DATA_DIR
+    src = (DATA_DIR / "rear_520_70R38.toml").read_text()
+    key = text.split(" = ")[0]
+    lines = [ln for ln in src.splitlines() if not ln.startswith(key + " = ")]
+    i = lines.index("[rigid_ring]")
+    lines.insert(i + 1, text)
+    f = tmp_path / "rear_520_70R38.toml"
+    f.write_text("\n".join(lines) + "\n")
+    (tmp_path / "rear_520_70R38_vertical.csv").write_text((DATA_DIR / "rear_520_70R38_vertical.csv").read_text())
+    with pytest.raises(InputError, match=message):
+        load_tyre(f)
+
+
+def _damped_hz(M, C, K):
+    """Damped frequencies |Im s| / 2 pi of M q'' + C q' + K q = 0 (the oscillatory roots)."""
+    n = len(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    s = np.linalg.eigvals(A)
+    return sorted({round(abs(z.imag) / (2 * math.pi), 9) for z in s if abs(z.imag) > 1e-6})
+
+
+def test_cleat_run_rings_at_the_belt_frequencies():
+    """Rim held at its static height, road moving at 10 km/h over a 30 mm x 50 mm cleat: after the cleat
+    the vertical axle force rings at the belt's vertical frequency and the longitudinal one at the
+    x-windup mode, both damped, against the hand-built matrices of the ring at speed (belt, patch node,
+    tread spring, slip damper C_kappa / V, hold spring)."""
+    from mbs.analysis.frequency import matrix_pencil
+    tyre = RigidRingTyre("rear_520_70R38")
+    W, V = tyre.properties.reference_load_N, 10 / 3.6
+    cleat = (np.array([-50.0, 0.0, 0.001, 0.051, 0.052, 50.0]), np.array([0.0, 0.0, 0.03, 0.03, 0.0, 0.0]))
+    T = 1.2
+    rig = build_rig(tyre, cleat, load_N=W, speed_m_s=V, end_time_s=T, x_start_m=-1.0, x_range=(-2.0, 3.0))
+    s = _settings(h=2.5e-4, T=T, rho=0.9)
+    solver.solve_static(rig.mbs, s)
+    solver.solve_dynamic(rig.mbs, s)
+    channels = {c.name: c for c in rig.handle.channels}
+    data = rig.mbs.GetSensorStoredData(channels["tyre_sidewall_force_N"].sensor)
+    t = data[:, 0]
+    # the belt circle (radius R about the belt centre, R - d_res high) last touches the cleat's top edge
+    zb = tyre.radius_m - tyre.residual_deflection(W)
+    x_exit = 0.052 + math.sqrt(tyre.radius_m ** 2 - (zb - 0.03) ** 2) + 0.01
+    after = t > (1.0 + x_exit) / V
+    r = tyre.ring
+    m, Is = r.belt_mass_kg, r.spin_inertia_kg_m2
+    kx, _, kz, _, kw, _ = r.sidewall_stiffness
+    cx, _, cz, _, cw, _ = r.sidewall_damping
+    k_res, c_res = _tangent(tyre.residual, W), tyre.residual.damping_N_s_per_m
+    f_vertical = _damped_hz(np.array([[m]]), np.array([[cz + c_res]]), np.array([[kz + k_res]]))
+    a = tyre.radius_m - tyre.residual_deflection(W)
+    kcx, ccx = r.tread_stiffness_N_per_m[0], r.tread_damping_N_s_per_m[0]
+    from mbs.tyres.rigid_ring import PATCH_HOLD_RATIO, PATCH_MASS_RATIO
+    g = np.array([1.0, -a, -1.0])
+    M = np.diag([m, Is, PATCH_MASS_RATIO * m])
+    K = np.diag([kx, kw, PATCH_HOLD_RATIO * kcx]) + kcx * np.outer(g, g)
+    C = np.diag([cx, cw, r.slip_stiffness_per_load[0] * W / V]) + ccx * np.outer(g, g)
+    f_long = _damped_hz(M, C, K)
+    assert len(f_vertical) == 1 and len(f_long) == 2
+    for column, want in ((3, f_vertical[0]), (1, f_long[0])):
+        x = data[after, column] - np.mean(data[after, column][-200:])
+        modes = matrix_pencil(t[after], x, max_samples=4000)["modes"]
+        near = min(modes, key=lambda md: abs(md["frequency_hz"] - want))
+        assert np.max(np.abs(x)) > 50.0                         # it rings (N)
+        assert near["frequency_hz"] == pytest.approx(want, rel=0.005)    # measured: 0.03 % and 0.005 %
