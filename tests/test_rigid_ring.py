@@ -262,7 +262,7 @@ def test_cleat_run_rings_at_the_belt_frequencies():
     solver.solve_static(rig.mbs, s)
     solver.solve_dynamic(rig.mbs, s)
     channels = {c.name: c for c in rig.handle.channels}
-    data = rig.mbs.GetSensorStoredData(channels["tyre_sidewall_force_N"].sensor)
+    data = rig.mbs.GetSensorStoredData(channels["tyre_sidewall_vertical_N"].sensor)
     t = data[:, 0]
     # the belt circle (radius R about the belt centre, R - d_res high) last touches the cleat's top edge
     zb = tyre.radius_m - tyre.residual_deflection(W)

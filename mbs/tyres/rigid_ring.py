@@ -266,8 +266,8 @@ class RigidRingTyre(EnvelopedRadialTyre):
             extra = [slip]
         sw_sensor = mbs.AddSensor(SensorObject(objectNumber=sidewall, outputVariableType=OV.ForceLocal,
                                                storeInternal=True))
-        handle.channels = handle.channels + [Channel(f"{name}_sidewall_force_N", sw_sensor, 2),
-                                             Channel(f"{name}_sidewall_longitudinal_force_N", sw_sensor, 0)]
+        handle.channels = handle.channels + [Channel(f"{name}_sidewall_vertical_N", sw_sensor, 2),
+                                             Channel(f"{name}_sidewall_longitudinal_N", sw_sensor, 0)]
         handle.ring = {"belt": belt, "belt_node": belt_node, "sidewall": sidewall, "tread": tread,
                        "slip": extra[0] if extra else None, "belt_marker": m_belt}
         return handle

@@ -13,7 +13,7 @@ from __future__ import annotations
 from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
 
 from mbs.bodies import cylinder_part, part, tensor_part
-from mbs.models.tractor.tyres import radius_m, width_m
+from mbs.models.tractor.tyres import radius_m, rim_mass_kg, width_m
 
 
 def build(asm, p):
@@ -27,7 +27,7 @@ def build(asm, p):
         flex = asm.flexible_body("tractor body", flexible_body.for_tractor(p))
         for side, c in wheels.items():
             name = f"rear wheel {side}"
-            wheel = asm.body(name, [cylinder_part(p["rear_wheel.mass_kg"], r, w, c)])
+            wheel = asm.body(name, [cylinder_part(rim_mass_kg(p, "rear"), r, w, c)])
             mw = asm.mbs.AddMarker(MarkerBodyRigid(bodyNumber=wheel, localPosition=asm.local(name, c)))
             asm.mbs.AddObject(ObjectJointGeneric(name=f"{name} on axle", markerNumbers=[flex.rigid_marker_at(c), mw],
                                                  constrainedAxes=[1] * 6))
@@ -40,6 +40,6 @@ def build(asm, p):
         parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
                                           p["body.yaw_inertia_kg_m2"]], [p["body.cg_x_m"], 0.0, p["body.cg_z_m"]])]
     for c in wheels.values():
-        parts.append(cylinder_part(p["rear_wheel.mass_kg"], r, w, c))
+        parts.append(cylinder_part(rim_mass_kg(p, "rear"), r, w, c))
     asm.body("tractor body", parts)
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from mbs import force_elements as fe
 from mbs.bodies import cylinder_part, part, rod_part
-from mbs.models.tractor.tyres import radius_m
+from mbs.models.tractor.tyres import radius_m, rim_mass_kg
 
 FRONT_TYRE_WIDTH_M = 0.54
 
@@ -37,7 +37,7 @@ def build(asm, p):
         asm.body(lw, [rod_part(m_wb, yo - yi, [xf, s * (yi + yo) / 2, zl], axis=1)])
         asm.body(uw, [rod_part(m_wb, yo - yi, [xf, s * (yi + yo) / 2, zu], axis=1)])
         asm.body(hub, [part(p["front_axle.hub_mass_kg"], [0.3, 0.3, 0.3], [xf, s * half, r]),
-                       cylinder_part(p["front_wheel.mass_kg"], r, FRONT_TYRE_WIDTH_M, [xf, s * half, r])])
+                       cylinder_part(rim_mass_kg(p, "front"), r, FRONT_TYRE_WIDTH_M, [xf, s * half, r])])
         n = {name: asm.bodies[name][0] for name in (lw, uw, hub)}
         # on the tractor body (rigid or flexible): through the assembly
         asm.joint(f"{lw} pivot", "tractor body", lw, [xf, s * yi, zl])

@@ -1,6 +1,9 @@
 """Tyre template of the tractor: per wheel the enveloping tyre of :mod:`mbs.tyres` (pressure-dependent
 vertical curve, damping, lift-off, effective road profile, the obstacle's longitudinal force) plus a
-linear contact spring for the lateral and longitudinal directions.
+linear contact spring for the lateral and longitudinal directions; or (``tyre.model = rigid-ring``) the
+rigid-ring tyre of :mod:`mbs.tyres.rigid_ring`: a belt body on the rim's sidewall springs, the same
+enveloping contact in series, tread springs with slip relaxation at speed, and the wheel's mass less
+the belt's on the rim (the tractor's mass is unchanged).
 
 The tyre element has no stiffness at zero deflection, so the road is raised under each wheel by the
 tyre's static deflection under a hand estimate of its load (moment balance over the wheelbase): the
@@ -15,11 +18,15 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
+import exudyn as exu
 from exudyn.itemInterface import ObjectConnectorCartesianSpringDamper
 
 from mbs.errors import InputError
 from mbs.roads.base import Road, check_side
 from mbs.tyres import EnvelopedRadialTyre, PointFollowerTyre
+from mbs.tyres.rigid_ring import RigidRingTyre
+
+TYRE_CLASSES = {"enveloped": EnvelopedRadialTyre, "point-follower": PointFollowerTyre, "rigid-ring": RigidRingTyre}
 
 WHEELS = ("front left", "front right", "rear left", "rear right")
 LEVEL_ROAD_M = 50.0   # level ground for statics, modes and free decays (x_range -10..10 m inside it)
@@ -33,7 +40,7 @@ def tyre_model(p, axle: str):
 @lru_cache(maxsize=32)
 def _tyre(model: str, path: str, pressure_bar: float, damping_factor: float, axle: str):
     # one instance per tyre file, pressure and damping: its radial-spring calibration is done once
-    cls = EnvelopedRadialTyre if model == "enveloped" else PointFollowerTyre
+    cls = TYRE_CLASSES[model]
     nominal = cls(path, pressure_bar).vertical.damping_N_s_per_m
     return cls(path, pressure_bar, damping_N_s_per_m=damping_factor * nominal, name=f"{axle} tyre")
 
@@ -44,6 +51,13 @@ def radius_m(p, axle: str) -> float:
 
 def width_m(p, axle: str) -> float:
     return tyre_model(p, axle).width_m
+
+
+def rim_mass_kg(p, axle: str) -> float:
+    """The wheel's mass on the rim body: all of it, or less the belt for the rigid-ring tyre."""
+    tyre = tyre_model(p, axle)
+    belt = tyre.ring.belt_mass_kg if isinstance(tyre, RigidRingTyre) else 0.0
+    return p[f"{axle}_wheel.mass_kg"] - belt
 
 
 class _Raised(Road):
@@ -97,16 +111,29 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
             x_range = (-10.0, 10.0)
         if kin["travel"] is not None and el.mode == "python":
             raise InputError("a speed profile needs the compiled tyre (force_elements='symbolic')")
-        h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), side=side, up_axis=2, contact="time",
-                       x_start_m=x_road0, speed_m_s=kin["speed_m_s"], end_time_s=kin["end_time_s"] or None,
-                       ground_marker=asm.origin_marker(), name=f"tyre_{axle}_{side}", x_range=x_range,
-                       travel=kin["travel"])
+        kw = dict(side=side, up_axis=2, contact="time", x_start_m=x_road0, speed_m_s=kin["speed_m_s"],
+                  end_time_s=kin["end_time_s"] or None, ground_marker=asm.origin_marker(), name=f"tyre_{axle}_{side}",
+                  x_range=x_range, travel=kin["travel"])
+        ring = isinstance(tyre, RigidRingTyre)
+        if ring:
+            h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), load_N=load, **kw)
+        else:
+            h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), **kw)
         if el.mode == "python":
             fn = _python_tyre(h)
             mbs.SetObjectParameter(h.object_number, "springForceUserFunction", fn)
             el.keepalive.append(fn)
         el.keepalive.extend(h.keepalive)
         el.keepalive.append(h)
+        handles[wheel] = h
+        if ring:
+            r = h.ring
+            el.add(f"tyre {wheel}", "tyre", h.object_number, r["tread"], *([r["slip"]] if r["slip"] is not None else []))
+            el.add(f"sidewall {wheel}", "tyre", r["sidewall"])
+            asm.add_point_body(f"belt {wheel}", r["belt"], mbs.GetObjectOutputBody(
+                r["belt"], exu.OutputVariableType.Position, [0.0, 0.0, 0.0], exu.ConfigurationType.Reference))
+            asm.points[f"contact {wheel}"] = list(centre - [0.0, 0.0, tyre.radius_m])
+            continue
         # lateral and longitudinal contact stiffness at the contact point, same damping ratio
         contact = centre - [0.0, 0.0, tyre.radius_m]
         kz = tyre.stiffness_at_load(load)
@@ -117,5 +144,4 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
             stiffness=[rx * kz, ry * kz, 0.0], damping=[rx * cz, ry * cz, 0.0]))
         el.add(f"tyre {wheel}", "tyre", h.object_number, spring)
         asm.points[f"contact {wheel}"] = list(contact)
-        handles[wheel] = h
     return handles

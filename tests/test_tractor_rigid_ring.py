@@ -1,0 +1,89 @@
+"""The tractor on rigid-ring tyres (tyre.model = rigid-ring): statics, modes, and the switch that explains
+its lower bump-track peaks (the slip law, not the belt's inertia)."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from mbs import models, runs
+from mbs.constants import GRAVITY_M_S2 as G
+from mbs.tyres.properties import DATA_DIR
+
+RING = {"tyre.model": "rigid-ring"}
+TYRES = ("front_380_70R24", "rear_520_70R38")
+
+
+def _tyre_variant(tmp_path, **values):
+    """Copies of the two tyre files with some [rigid_ring] values changed; the overrides that use them."""
+    for name in TYRES:
+        shutil.copy(DATA_DIR / f"{name}_vertical.csv", tmp_path)
+        text = (DATA_DIR / f"{name}.toml").read_text()
+        for key, fn in values.items():
+            text, n = re.subn(rf"^({key} = {{ value = )([0-9.eE+-]+)", lambda m: m.group(1) + repr(fn(float(m.group(2)))),
+                              text, flags=re.M)
+            assert n == 1, key
+        (tmp_path / f"{name}.toml").write_text(text)
+    return {"tyre.front_properties": str(tmp_path / f"{TYRES[0]}.toml"),
+            "tyre.rear_properties": str(tmp_path / f"{TYRES[1]}.toml")}
+
+
+def test_static_loads_carry_the_weight_and_match_the_enveloped_tyre():
+    """The belt's mass comes off the rim: the tractor's weight is the same, except for the four contact-patch
+    nodes (1e-3 of a belt each, no weight: their height is locked to the road), which the tyres do not carry."""
+    from mbs.tyres.rigid_ring import PATCH_MASS_RATIO
+    ring = runs.static("tractor", overrides=RING)
+    env = runs.static("tractor")
+    patches = 2 * PATCH_MASS_RATIO * (105.0 + 45.0) * G
+    assert ring["total_weight_N"] == pytest.approx(env["total_weight_N"] + patches, rel=1e-12)
+    assert ring["tyre_load_sum_N"] == pytest.approx(env["total_weight_N"], rel=1e-9)
+    for wheel, load in env["tyre_loads_N"].items():
+        assert ring["tyre_loads_N"][wheel] == pytest.approx(load, rel=2e-3)
+
+
+def test_modes_at_ride_speed():
+    """Body modes below 4 Hz keep their frequencies within 3 % (same static stiffness at the contact), the
+    slip law adds damping, the belt modes sit above 15 Hz, and the free lateral drift of a rolling vehicle
+    appears as a near-zero sway mode held only by the patch's hold spring."""
+    env = models.get("tractor").modes(f_max_hz=40)
+    ring = models.get("tractor", overrides=RING).modes(f_max_hz=40)
+    drift = [m for m in ring.modes if m.frequency_hz < 0.05]
+    assert len(drift) == 1 and "sway" in drift[0].description
+    body = [m for m in ring.modes if 0.05 < m.frequency_hz < 4.0 and "belt" not in m.description]
+    ref = [m for m in env.modes if m.frequency_hz < 4.0]
+    assert len(body) == len(ref)
+    pairs = [(min((m for m in body if m.description == b.description),
+                  key=lambda m: abs(m.frequency_hz - b.frequency_hz)), b) for b in ref]
+    for a, b in pairs:
+        # measured: at most +2.1 % (body sway 1.104 -> 1.127 Hz, near the lateral slip lag's corner
+        # V / (2 pi sigma) = 1.07 Hz), the rest within 0.8 %
+        assert a.frequency_hz == pytest.approx(b.frequency_hz, rel=0.03)
+    surge = [(a, b) for a, b in pairs if "surge" in b.description and "body" in b.description]
+    assert surge and all(a.damping_ratio > 1.5 * b.damping_ratio for a, b in surge)
+    belts = [m for m in ring.modes if m.description.startswith("belt")]
+    assert belts and min(m.frequency_hz for m in belts) > 15.0
+
+
+def test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt(tmp_path):
+    """Measured: cabin floor 22.0 (enveloped) against 13.4 m/s2 (rigid ring).  Switched: the belt at 1 %
+    of its mass keeps 13.5; the slip stiffness x 1000 (tread pinned to the road as the enveloped tyre's
+    contact springs are) brings 21.9 back."""
+    ch = ("cabin_floor_az_m_s2", "seat_az_m_s2")
+
+    def peaks(overrides):
+        r = models.get("tractor", overrides=overrides).ride("bump-track")
+        return np.array([np.max(np.abs(r.channels[c])) for c in ch])
+
+    env = peaks({})
+    ring = peaks(RING)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    light = peaks({**RING, **_tyre_variant(tmp_path / "a", belt_mass_kg=lambda v: v / 100)})
+    pinned = peaks({**RING, **_tyre_variant(tmp_path / "b", longitudinal_slip_stiffness_per_load=lambda v: v * 1000,
+                                            cornering_stiffness_per_load_per_rad=lambda v: v * 1000)})
+    assert np.all(ring < 0.75 * env)
+    assert light == pytest.approx(ring, rel=0.03)
+    assert pinned == pytest.approx(env, rel=0.02)
