@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 
 from mbs import output, provenance
-from mbs.report import (section_cache, tractor, tractor_flexible, tractor_studies, validation, wheel_loader_5dof,
-                        wheel_loader_half)
+from mbs.report import (section_cache, tractor, tractor_flexible, tractor_studies, tractor_tyres, validation,
+                        wheel_loader_5dof, wheel_loader_half)
 from mbs.studies.runner import run_studies
 
 SECTIONS = [
@@ -30,6 +30,7 @@ SECTIONS = [
     ("3-D agricultural tractor (Rekem et al. 2024)", tractor),
     ("Tractor: vibration transmission on ISO 5008 tracks and the case studies", tractor_studies),
     ("Tractor: rigid against flexible body", tractor_flexible),
+    ("Tractor: three tyre models side by side", tractor_tyres),
     ("Validation against measured curves", validation),
 ]
 

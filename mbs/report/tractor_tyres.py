@@ -1,0 +1,92 @@
+"""Report section: the tractor on the point follower, the enveloped radial-spring tyre and the rigid ring,
+side by side: Table 6 modes, bump-track peaks and case study 1, with which paper finding each reproduces."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mbs.report import style
+from mbs.report.tractor import paper_table6
+from mbs.report.tractor_studies import _bands_text, _dominant, _peak_bands
+from mbs.studies import tractor_tyres as TT
+
+FREQUENCY_TOLERANCE = 0.10     # a paper mode is matched by a mode of the same shape within 10 % ...
+DAMPING_TOLERANCE = 0.30       # ... and its damping agrees within 30 % of the paper's
+DRIFT_HZ = 0.05                # below: the free lateral drift of a rolling vehicle (rigid ring at speed)
+PEAK_CHANNELS = ("seat_az_m_s2", "cabin_floor_az_m_s2", "body_front_bushing_left_az_m_s2")
+CASE1_CHANNEL = "body_front_bushing_left"
+PAPER = {"sway": (2.21, 13.7), "case1_bands": "2.5 -> 2 Hz", "case1_db": 1.23}
+
+
+def studies(quick: bool, overrides: dict | None = None) -> dict:
+    return {"tyres": TT.study(quick, overrides)}
+
+
+def _shapes(text: str) -> list[str]:
+    return [s.strip().replace("tractor body", "body") for s in text.split(",")]
+
+
+def match_table6(modes: list[dict], paper: list[dict]) -> list[tuple[dict, dict | None]]:
+    """Each paper mode (in its order) with the nearest unused model mode within FREQUENCY_TOLERANCE whose
+    description contains the paper's leading shape ('cabin pitch', 'body sway', ...), or None."""
+    used, out = set(), []
+    for q in paper:
+        lead, fp = _shapes(q["mode_shape"])[0], q["frequency_Hz"]
+        cands = [(abs(m["frequency_hz"] - fp), i) for i, m in enumerate(modes)
+                 if i not in used and lead in _shapes(m["description"])
+                 and abs(m["frequency_hz"] - fp) <= FREQUENCY_TOLERANCE * fp]
+        if cands:
+            i = min(cands)[1]
+            used.add(i)
+            out.append((q, modes[i]))
+        else:
+            out.append((q, None))
+    return out
+
+
+def section(out: Path, quick: bool, results: dict) -> str:
+    r = TT.read(results["tyres"])
+    paper = paper_table6()
+    rows, detail = [], []
+    for tm in TT.TYRE_MODELS:
+        modes = [m for m in r[tm]["modal"]["modes"] if m["frequency_hz"] > DRIFT_HZ]
+        pairs = match_table6(modes, paper)
+        hit = [(q, m) for q, m in pairs if m is not None]
+        damp = [(q, m) for q, m in hit
+                if abs(100 * m["damping_ratio"] - q["damping_ratio_pct"]) <= DAMPING_TOLERANCE * q["damping_ratio_pct"]]
+        sway = min((m for m in modes if "sway" in m["description"] and "body" in _shapes(m["description"])[0]),
+                   key=lambda m: m["frequency_hz"], default=None)
+        base, low = r[tm]["rough"][1.6], r[tm]["rough"][1.0]
+        (_, La), (_, Lb) = _dominant(base, CASE1_CHANNEL), _dominant(low, CASE1_CHANNEL)
+        fa, fb = _peak_bands(base, CASE1_CHANNEL), _peak_bands(low, CASE1_CHANNEL)
+        peaks = dict(r[tm]["bump"]["peaks_m_s2"])
+        rows.append([tm, f"{len(hit)} / {len(paper)}", f"{len(damp)} / {len(hit)}",
+                     "-" if sway is None else f"{sway['frequency_hz']:.2f} Hz, {100 * sway['damping_ratio']:.1f} %",
+                     f"{_bands_text(fa)} -> {_bands_text(fb)}", f"{Lb - La:+.2f}",
+                     *[round(peaks[c], 2) for c in PEAK_CHANNELS], round(r[tm]["bump"]["real_time_factor"], 1)])
+        for q, m in pairs:
+            detail.append([tm, q["frequency_Hz"], q["damping_ratio_pct"], q["mode_shape"],
+                           None if m is None else round(m["frequency_hz"], 3),
+                           None if m is None else round(100 * m["damping_ratio"], 1),
+                           None if m is None else m["description"]])
+    header = ["tyre model", "Table 6 modes matched", "of those, damping within 30 %", "lowest body sway mode",
+              "case 1: dominant body band 1.6 -> 1.0 bar", "case 1: total level change [dB]",
+              "bump peak seat [m/s2]", "bump peak cabin floor [m/s2]", "bump peak body, left front bushing [m/s2]",
+              "bump run, real-time factor"]
+    rows.append(["paper", f"{len(paper)}", "-", f"{PAPER['sway'][0]} Hz, {PAPER['sway'][1]} %",
+                 PAPER["case1_bands"], f"{PAPER['case1_db']:+.2f}", None, None, None, None])
+    style.write_csv(out / "tractor_tyre_models.csv", header, rows)
+    dheader = ["tyre model", "paper f [Hz]", "paper damping [%]", "paper mode shape", "matched f [Hz]",
+               "matched damping [%]", "matched mode"]
+    style.write_csv(out / "tractor_tyre_models_table6.csv", dheader, detail)
+    return (style.markdown_table(header, rows) + "\n\n"
+            f"A paper mode counts as matched when a mode of this model whose description contains the paper's "
+            f"leading shape lies within {100 * FREQUENCY_TOLERANCE:g} % of its frequency (one model mode per paper "
+            f"mode, nearest first); its damping agrees when it is within {100 * DAMPING_TOLERANCE:g} % of the "
+            "paper's value. The rigid ring's modes are at the ride speed (the slip law depends on it); its free "
+            f"lateral drift below {DRIFT_HZ:g} Hz is left out. Mode-by-mode pairs: `tractor_tyre_models_table6.csv`. "
+            "Bump peaks: the validation run (6 km/h"
+            + (", first 12 s only: --quick" if quick else "") + "). Case study 1: ISO 5008 rough track"
+            + (" (first 9 s only: --quick)" if quick else "") + ", tractor body at the left front bushing. "
+            "Why the rigid ring's bump peaks are lower (its slip law, switched in a test, not its belt's "
+            "inertia): docs/tyres.md.")

@@ -1,0 +1,23 @@
+"""The tyre-model section's Table 6 matching rule on synthetic modes with known answers."""
+
+from mbs.report.tractor_tyres import match_table6
+
+PAPER = [{"frequency_Hz": 2.0, "mode_shape": "body sway, seat heave"},
+         {"frequency_Hz": 2.5, "mode_shape": "body heave"},
+         {"frequency_Hz": 3.0, "mode_shape": "cabin pitch"}]
+
+
+def test_same_shape_within_ten_percent_one_to_one():
+    modes = [{"frequency_hz": 2.15, "description": "tractor body sway, cabin sway"},      # 7.5 %: matched
+             {"frequency_hz": 2.52, "description": "tractor body heave"},                 # matched
+             {"frequency_hz": 2.55, "description": "tractor body heave, cabin heave"},    # second heave: unused
+             {"frequency_hz": 3.0, "description": "cabin roll"}]                          # wrong shape
+    got = match_table6(modes, PAPER)
+    assert [m and m["frequency_hz"] for _, m in got] == [2.15, 2.52, None]
+
+
+def test_outside_the_tolerance_is_not_matched():
+    modes = [{"frequency_hz": 2.21, "description": "tractor body sway"},    # 10.5 % off 2.0
+             {"frequency_hz": 2.0, "description": "tractor body heave"}]
+    got = match_table6(modes, PAPER[:2])
+    assert got[0][1] is None and got[1][1] is None                       # 2.0 is 20 % below 2.5
