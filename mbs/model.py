@@ -68,6 +68,16 @@ class System:
     flexible: dict = field(default_factory=dict)
     tyres: dict = field(default_factory=dict)
     points: dict = field(default_factory=dict)
+    # called with mbs after the static solve, before any motion (a rolling tyre's patch held at rest)
+    after_static: list = field(default_factory=list)
+
+    def equilibrium(self, settings) -> None:
+        """The static equilibrium (the initial state of every later analysis), then the ``after_static``
+        switches from standing to moving."""
+        from mbs import solver
+        solver.solve_static(self.mbs, settings)
+        for switch in self.after_static:
+            switch(self.mbs)
 
     def read_channels(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Time and every channel from the sensors' stored data after a run."""

@@ -62,7 +62,7 @@ def test_free_ring_frequencies_are_sqrt_k_over_m(name):
     tyre = RigidRingTyre(_variant(name, tread_longitudinal_stiffness_N_per_m=1e-3, tread_lateral_stiffness_N_per_m=1e-3))
     rig = build_rig(tyre, LEVEL, rim_height_m=5.0, x_range=(-5, 5))
     s = _settings()
-    solver.solve_static(rig.mbs, s)
+    rig.equilibrium(s)
     got = _eigen_hz(rig.mbs, s)
     r = tyre.ring
     m, Id, Is = r.belt_mass_kg, r.diametral_inertia_kg_m2, r.spin_inertia_kg_m2
@@ -79,7 +79,7 @@ def test_loaded_ring_on_the_road_matches_hand_matrices(name):
     W = tyre.properties.reference_load_N
     rig = build_rig(tyre, LEVEL, load_N=W, x_range=(-5, 5))
     s = _settings()
-    solver.solve_static(rig.mbs, s)
+    rig.equilibrium(s)
     got = _eigen_hz(rig.mbs, s)
     r = tyre.ring
     m, Id, Is = r.belt_mass_kg, r.diametral_inertia_kg_m2, r.spin_inertia_kg_m2
@@ -105,7 +105,7 @@ def test_static_load_deflection_is_the_tyre_curve(pressure):
         tyre = RigidRingTyre("rear_520_70R38", pressure)
         rig = build_rig(tyre, LEVEL, load_N=load, rim="vertical", rim_mass_kg=1.0, x_range=(-5, 5),
                         rim_height_m=tyre.radius_m - 0.7 * tyre.static_deflection(load))   # the solve finds it
-        solver.solve_static(rig.mbs, _settings())
+        rig.equilibrium(_settings())
         z = rig.mbs.GetObjectOutputBody(rig.rim_body, OV.Position, [0.0, 0.0, 0.0])[2]
         assert tyre.radius_m - z == pytest.approx(tyre.static_deflection(load), abs=1e-9)
 
@@ -117,7 +117,7 @@ def test_undamped_ring_conserves_energy():
     rig = build_rig(tyre, LEVEL, load_N=W, end_time_s=0.3, x_range=(-5, 5))
     mbs, h = rig.mbs, rig.handle
     s = _settings(h=2e-4, T=0.3, rho=1.0)
-    solver.solve_static(mbs, s)
+    rig.equilibrium(s)
     node = mbs.GetObject(h.ring["belt"])["nodeNumber"]
     q0 = np.array(mbs.systemData.GetODE2Coordinates())
     v0 = np.zeros_like(q0)
@@ -162,15 +162,15 @@ def test_undamped_ring_conserves_energy():
 
 def test_side_force_drift_is_the_slip_angle():
     """A rolling tyre under a constant side force drifts sideways at V tan(alpha), alpha = F / C_alpha
-    (linear slip).  The patch's hold spring (1e-4 of the tread stiffness) takes k y of the force as the rim
-    drifts: 44 N/m x 0.13 m = 6 N of 2000 N at t = 2 s, 0.3 %; the tolerance is 1 %."""
+    (linear slip).  The patch's hold spring C_alpha / (V T) takes k y of the force as the rim drifts:
+    30 N/m x 0.13 m = 4 N of 2000 N at t = 2 s, 0.2 %; the tolerance is 1 %."""
     tyre = RigidRingTyre("rear_520_70R38")
     W = tyre.properties.reference_load_N
     V = 10 / 3.6
     rig = build_rig(tyre, LEVEL, load_N=W, rim="lateral", rim_mass_kg=50.0, speed_m_s=V, end_time_s=2.0,
                     x_range=(-5, 10))
     s = _settings(h=1e-3, T=2.0)
-    solver.solve_static(rig.mbs, s)
+    rig.equilibrium(s)
     rig.mbs.SetLoadParameter(rig.rim_load, "loadVector", [0.0, 2000.0, -W])     # from t = 0 on
     solver.solve_dynamic(rig.mbs, s)
     vy = rig.mbs.GetSensorStoredData(rig.sensors["rim_vy_m_s"])
@@ -194,7 +194,7 @@ def test_massless_belt_is_the_enveloped_tyre():
         rig = build_rig(tyre, road, load_N=16550.0, rim="vertical", rim_mass_kg=16550.0 / 9.81 - belt, speed_m_s=V,
                         end_time_s=3.0, x_start_m=-1.5, x_range=(-2.5, 6.0))
         s = _settings(h=5e-4, T=3.0)
-        solver.solve_static(rig.mbs, s)
+        rig.equilibrium(s)
         solver.solve_dynamic(rig.mbs, s)
         out[label] = rig.mbs.GetSensorStoredData(rig.sensors["rim_z_m"])[:, 3]
     peak = np.max(np.abs(out["enveloped"] - out["enveloped"][0]))
@@ -259,7 +259,7 @@ def test_cleat_run_rings_at_the_belt_frequencies():
     T = 1.2
     rig = build_rig(tyre, cleat, load_N=W, speed_m_s=V, end_time_s=T, x_start_m=-1.0, x_range=(-2.0, 3.0))
     s = _settings(h=2.5e-4, T=T, rho=0.9)
-    solver.solve_static(rig.mbs, s)
+    rig.equilibrium(s)
     solver.solve_dynamic(rig.mbs, s)
     channels = {c.name: c for c in rig.handle.channels}
     data = rig.mbs.GetSensorStoredData(channels["tyre_sidewall_vertical_N"].sensor)
@@ -276,10 +276,10 @@ def test_cleat_run_rings_at_the_belt_frequencies():
     f_vertical = _damped_hz(np.array([[m]]), np.array([[cz + c_res]]), np.array([[kz + k_res]]))
     a = tyre.radius_m - tyre.residual_deflection(W)
     kcx, ccx = r.tread_stiffness_N_per_m[0], r.tread_damping_N_s_per_m[0]
-    from mbs.tyres.rigid_ring import PATCH_HOLD_RATIO, PATCH_MASS_RATIO
+    from mbs.tyres.rigid_ring import PATCH_HOLD_TIME_S, PATCH_MASS_RATIO
     g = np.array([1.0, -a, -1.0])
     M = np.diag([m, Is, PATCH_MASS_RATIO * m])
-    K = np.diag([kx, kw, PATCH_HOLD_RATIO * kcx]) + kcx * np.outer(g, g)
+    K = np.diag([kx, kw, r.slip_stiffness_per_load[0] * W / (V * PATCH_HOLD_TIME_S)]) + kcx * np.outer(g, g)
     C = np.diag([cx, cw, r.slip_stiffness_per_load[0] * W / V]) + ccx * np.outer(g, g)
     f_long = _damped_hz(M, C, K)
     assert len(f_vertical) == 1 and len(f_long) == 2
@@ -289,3 +289,83 @@ def test_cleat_run_rings_at_the_belt_frequencies():
         near = min(modes, key=lambda md: abs(md["frequency_hz"] - want))
         assert np.max(np.abs(x)) > 50.0                         # it rings (N)
         assert near["frequency_hz"] == pytest.approx(want, rel=0.005)    # measured: 0.03 % and 0.005 %
+
+
+def test_single_track_vehicle_has_the_bicycle_model_roots():
+    """Two rigid-ring wheels under a body free in x, y and yaw, rolling at 5 m/s: with the tyres made
+    stiff laterally (tread, sidewall lateral, camber and yaw x 1000: relaxation length 0.4 mm) the two
+    lateral roots are those of the linear single-track (bicycle) model in (v, r) with C_alpha per wheel,
+    which needs the heading term of the lateral slip (V psi) with its sign.  The pair is near critical
+    damping, where the imaginary part is ill-conditioned, so its sum and product are compared."""
+    from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
+    from exudyn.rigidBodyUtilities import RigidBodyInertia
+    from mbs import linear
+    from mbs.tyres.rigid_ring import PATCH_MASS_RATIO
+    stiff = {k: 1000.0 * load_tyre("rear_520_70R38").values[f"rigid_ring.{k}"] for k in (
+        "tread_lateral_stiffness_N_per_m", "sidewall_lateral_stiffness_N_per_m",
+        "sidewall_camber_stiffness_N_m_per_rad", "sidewall_yaw_stiffness_N_m_per_rad")}
+    tyre = RigidRingTyre(_variant("rear_520_70R38", **stiff))
+    W, V, a, b, m0, I0 = tyre.properties.reference_load_N, 5.0, 1.0, 1.5, 2000.0, 2500.0
+    zc = tyre.radius_m - tyre.static_deflection(W)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    ground = mbs.CreateGround(referencePosition=[0.0, 0.0, 0.0])
+    inertia = RigidBodyInertia()
+    inertia.SetWithCOMinertia(m0, np.diag([500.0, 2000.0, I0]), [0.0, 0.0, 0.0])
+    body = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, zc], inertia=inertia, gravity=[0.0, 0.0, 0.0])
+    mbs.AddObject(ObjectJointGeneric(markerNumbers=[
+        mbs.AddMarker(MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, zc])),
+        mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))],
+        constrainedAxes=[0, 0, 1, 1, 1, 0]))                    # free: x, y, yaw
+    keep = []
+    for x in (a, -b):
+        rim = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
+        keep.append(tyre.build(mbs, rim, LEVEL, load_N=W, up_axis=2, contact="time", x_start_m=x, speed_m_s=V,
+                               end_time_s=1.0, x_range=(-5, 5), name=f"wheel {x:g}"))
+    mbs.Assemble()
+    s = _settings()
+    solver.solve_static(mbs, s)
+    for h in keep:
+        h.after_static(mbs)                                      # standing -> rolling
+    M, D, K, _ = solver.linearise(mbs, s)
+    lam = np.linalg.eigvals(linear.state_matrix(M, D, K))
+    r = tyre.ring
+    mw = r.belt_mass_kg * (1 + PATCH_MASS_RATIO)
+    m = m0 + 2 * mw
+    I = I0 + 2 * r.diametral_inertia_kg_m2 + mw * (a * a + b * b)
+    C = r.slip_stiffness_per_load[1] * W
+    A = np.array([[-2 * C / (m * V), -V - (a - b) * C / (m * V)],
+                  [-(a - b) * C / (I * V), -(a * a + b * b) * C / (I * V)]])
+    want = np.linalg.eigvals(A)
+    got = sorted(lam, key=lambda z: abs(z - want[0]))[:1]
+    got = [got[0], np.conj(got[0])]
+    assert np.sum(got).real == pytest.approx(np.trace(A), rel=5e-3)          # measured: 0.23 %
+    assert np.prod(got).real == pytest.approx(np.linalg.det(A), rel=5e-3)    # measured: 0.17 %
+
+
+def _drift(tyre, V, travel=None, T=2.5):
+    W = tyre.properties.reference_load_N
+    rig = build_rig(tyre, LEVEL, load_N=W, rim="lateral", rim_mass_kg=50.0, speed_m_s=V, end_time_s=T,
+                    x_range=(-5, 15), travel=travel)
+    s = _settings(h=1e-3, T=T)
+    rig.equilibrium(s)
+    rig.mbs.SetLoadParameter(rig.rim_load, "loadVector", [0.0, 2000.0, -W])
+    solver.solve_dynamic(rig.mbs, s)
+    return rig.mbs.GetSensorStoredData(rig.sensors["rim_vy_m_s"])
+
+
+def test_speed_profile_slip_damping_follows_the_speed():
+    """The slip damping C / V(t) of a speed profile: a constant profile is the constant-speed run (to
+    round-off), and after a step from 2 to 4 m/s the side-force drift V F / C_alpha doubles."""
+    tyre = RigidRingTyre("rear_520_70R38")
+    C = tyre.ring.slip_stiffness_per_load[1] * tyre.properties.reference_load_N
+    t = np.arange(0.0, 3.0 + 2.5e-3, 1e-3)
+    const = _drift(tyre, 3.0, (t, 3.0 * t, np.full_like(t, 3.0)), T=3.0)
+    assert np.max(np.abs(const[:, 2] - _drift(tyre, 3.0, T=3.0)[:, 2])) < 1e-9
+    v = np.interp(t, [0.0, 1.5, 1.7, 3.0], [2.0, 2.0, 4.0, 4.0])
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    step = _drift(tyre, 2.0, (t, s, v), T=3.0)
+    tt = step[:, 0]
+    for lo, hi, V in ((1.2, 1.5, 2.0), (2.5, 3.0, 4.0)):      # from 6 relaxation times sigma / V on
+        sel = (tt > lo) & (tt < hi)
+        assert np.mean(step[sel, 2]) == pytest.approx(2000.0 * V / C, rel=0.01)

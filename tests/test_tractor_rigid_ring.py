@@ -46,12 +46,13 @@ def test_static_loads_carry_the_weight_and_match_the_enveloped_tyre():
 
 def test_modes_at_ride_speed():
     """Body modes below 4 Hz keep their frequencies within 3 % (same static stiffness at the contact), the
-    slip law adds damping, the belt modes sit above 15 Hz, and the free lateral drift of a rolling vehicle
-    appears as a near-zero sway mode held only by the patch's hold spring."""
+    slip law adds damping, the belt modes sit above 15 Hz, and the free drift of a rolling vehicle
+    (longitudinal, lateral, heading) appears as three over-damped roots held only by the patches' weak
+    rolling hold springs (time constant PATCH_HOLD_TIME_S)."""
     env = models.get("tractor").modes(f_max_hz=40)
     ring = models.get("tractor", overrides=RING).modes(f_max_hz=40)
-    drift = [m for m in ring.modes if m.frequency_hz < 0.05]
-    assert len(drift) == 1 and "sway" in drift[0].description
+    assert not [m for m in ring.modes if m.frequency_hz < 0.05]
+    assert len([f for f in ring.overdamped_hz if f < 1e-3]) == 3          # drift in x, y and heading
     body = [m for m in ring.modes if 0.05 < m.frequency_hz < 4.0 and "belt" not in m.description]
     ref = [m for m in env.modes if m.frequency_hz < 4.0]
     assert len(body) == len(ref)

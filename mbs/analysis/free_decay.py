@@ -53,7 +53,7 @@ def check_modes(model, indices, amplitude_m: float = 1e-3, periods: float = 8.0,
         m = model.build()
         mbs = m.mbs
         s0 = model.solver_settings(1.0)
-        solver.solve_static(mbs, s0)
+        m.equilibrium(s0)
         lam, phis = oscillating_modes(mbs, s0, f_max_hz)
         l, phi = lam[i], phis[:, i]
         phi = phi / np.max(np.abs(phi))            # largest coordinate amplitude 1 (m or Euler parameter)

@@ -234,7 +234,7 @@ def _describe_by_coordinates(m: Mode, threshold: float = 0.25) -> str:
 def linearise(system, settings) -> linear.LinearModel:
     """Static equilibrium, then Exudyn's M, D, K: in the named coordinates when the model has as many as
     degrees of freedom, else in the independent coordinates of the constraint nullspace."""
-    solver.solve_static(system.mbs, settings)
+    system.equilibrium(settings)
     M, D, K, N = solver.linearise(system.mbs, settings)
     n_full = N.shape[1]
     full = tuple(f"q{i}" for i in range(n_full))
@@ -254,7 +254,7 @@ def modes(system, settings, f_max_hz: float = 30.0, resonance_threshold: float =
     linearisation per element). Changes the system's state (it is solved statically): build a fresh one per
     analysis."""
     dof = solver.degree_of_freedom(system.mbs)
-    solver.solve_static(system.mbs, settings)
+    system.equilibrium(settings)
     M, D, K, N = solver.linearise(system.mbs, settings)
     lam, vec, over, unstable = complex_modes(M, D, K, f_max_hz)
     undamped = _undamped_pairing(M, K, vec)

@@ -24,7 +24,7 @@ class RideResult:
 
 def ride(model: System, settings) -> RideResult:
     """Static equilibrium, then implicit generalized-alpha integration to ``model.end_time_s``."""
-    solver.solve_static(model.mbs, settings)
+    model.equilibrium(settings)
     model.static_values = model.read_static()
     t0 = _time.perf_counter()
     solver.solve_dynamic(model.mbs, settings)

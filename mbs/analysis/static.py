@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from mbs import solver
 from mbs.constants import GRAVITY_M_S2 as G
 
 
@@ -18,7 +17,7 @@ def total_mass_kg(mbs) -> float:
 
 
 def static(model, settings) -> dict:
-    solver.solve_static(model.mbs, settings)
+    model.equilibrium(settings)
     values = model.read_static()
     model.static_values = values
     tyres = {k.removeprefix("tyre_").removesuffix("_force_N"): v for k, v in values.items()

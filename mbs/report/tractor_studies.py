@@ -23,16 +23,16 @@ def studies(quick: bool, overrides: dict | None = None) -> dict:
 TIE_DB = 0.5   # bands this close to the maximum count as peak bands too: less than a band level's scatter here
 
 
-def _peak_bands(r, ch, within_db: float = TIE_DB) -> list[float]:
+def peak_bands(r, ch, within_db: float = TIE_DB) -> list[float]:
     lv = np.asarray(r[f"{ch}_band_level_dB"])
     return [float(f) for f, L in zip(np.asarray(r["band_nominal_Hz"]), lv) if L >= lv.max() - within_db]
 
 
-def _bands_text(fs) -> str:
+def bands_text(fs) -> str:
     return " and ".join(f"{f:g}" for f in fs) + " Hz" + (f" (within {TIE_DB:g} dB)" if len(fs) > 1 else "")
 
 
-def _dominant(r, ch):
+def dominant_band(r, ch):
     lv = np.asarray(r[f"{ch}_band_level_dB"])
     return float(np.asarray(r["band_nominal_Hz"])[int(np.argmax(lv))]), float(bands.total_level_db(lv))
 
@@ -155,7 +155,7 @@ def section(out: Path, quick: bool, results: dict) -> str:
                                       "ISO 5008 smooth track, 12 km/h")]
 
     # findings beside the paper's
-    f_body = _peak_bands(base, "body_front_bushing_left")
+    f_body = peak_bands(base, "body_front_bushing_left")
     inc_front = bands.level_increment(base["body_front_bushing_left_band_level_dB"],
                                       base["cabin_front_bushing_left_band_level_dB"])
     nominal = np.asarray(base["band_nominal_Hz"])
@@ -164,7 +164,7 @@ def section(out: Path, quick: bool, results: dict) -> str:
     seat_f = np.asarray(base["seat_Wk_bands_nominal_Hz"])
     seat_peak = float(seat_f[int(np.argmax(base["seat_Wk_weighted_rms_m_s2"]))])
     findings = [
-        ["body spectrum peak band", "2.5 Hz", _bands_text(f_body),
+        ["body spectrum peak band", "2.5 Hz", bands_text(f_body),
          ("yes" if len(f_body) == 1 else "in part (tie)") if 2.5 in f_body else "no"],
         ["body -> cabin increment at the front bushings, 16 and 20 Hz", "> 20 dB",
          ", ".join(f"{inc_front[i]:.1f} dB" for i in i16), "yes" if all(inc_front[i] > 20 for i in i16) else "no"],
@@ -181,10 +181,10 @@ def section(out: Path, quick: bool, results: dict) -> str:
               case_figure(out, c1, "body_front_bushing_left", "tractor_case1_tyres",
                           "Tractor body at the left front bushing, two tyre pressures")]
     if len(c1) > 1:
-        (_, La), (_, Lb) = _dominant(base, "body_front_bushing_left"), _dominant(c1[-1][1], "body_front_bushing_left")
-        fa, fb = _peak_bands(base, "body_front_bushing_left"), _peak_bands(c1[-1][1], "body_front_bushing_left")
+        (_, La), (_, Lb) = dominant_band(base, "body_front_bushing_left"), dominant_band(c1[-1][1], "body_front_bushing_left")
+        fa, fb = peak_bands(base, "body_front_bushing_left"), peak_bands(c1[-1][1], "body_front_bushing_left")
         findings += [["case 1: dominant body band, 1.6 -> 1.0 bar", "2.5 -> 2 Hz",
-                      f"{_bands_text(fa)} -> {_bands_text(fb)}",
+                      f"{bands_text(fa)} -> {bands_text(fb)}",
                       "yes" if (fa, fb) == ([2.5], [2.0]) else ("in kind" if max(fb) < max(fa) else "no")],
                      ["case 1: total unweighted level, 1.6 -> 1.0 bar", "124.92 -> 126.15 dB (+1.23)",
                       f"{La:.2f} -> {Lb:.2f} dB ({Lb - La:+.2f})", "in kind" if Lb > La else "no"]]

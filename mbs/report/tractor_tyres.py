@@ -7,7 +7,7 @@ from pathlib import Path
 
 from mbs.report import style
 from mbs.report.tractor import paper_table6
-from mbs.report.tractor_studies import _bands_text, _dominant, _peak_bands
+from mbs.report.tractor_studies import bands_text, dominant_band, peak_bands
 from mbs.studies import tractor_tyres as TT
 
 FREQUENCY_TOLERANCE = 0.10     # a paper mode is matched by a mode of the same shape within 10 % ...
@@ -57,12 +57,12 @@ def section(out: Path, quick: bool, results: dict) -> str:
         sway = min((m for m in modes if "sway" in m["description"] and "body" in _shapes(m["description"])[0]),
                    key=lambda m: m["frequency_hz"], default=None)
         base, low = r[tm]["rough"][1.6], r[tm]["rough"][1.0]
-        (_, La), (_, Lb) = _dominant(base, CASE1_CHANNEL), _dominant(low, CASE1_CHANNEL)
-        fa, fb = _peak_bands(base, CASE1_CHANNEL), _peak_bands(low, CASE1_CHANNEL)
+        (_, La), (_, Lb) = dominant_band(base, CASE1_CHANNEL), dominant_band(low, CASE1_CHANNEL)
+        fa, fb = peak_bands(base, CASE1_CHANNEL), peak_bands(low, CASE1_CHANNEL)
         peaks = dict(r[tm]["bump"]["peaks_m_s2"])
         rows.append([tm, f"{len(hit)} / {len(paper)}", f"{len(damp)} / {len(hit)}",
                      "-" if sway is None else f"{sway['frequency_hz']:.2f} Hz, {100 * sway['damping_ratio']:.1f} %",
-                     f"{_bands_text(fa)} -> {_bands_text(fb)}", f"{Lb - La:+.2f}",
+                     f"{bands_text(fa)} -> {bands_text(fb)}", f"{Lb - La:+.2f}",
                      *[round(peaks[c], 2) for c in PEAK_CHANNELS], round(r[tm]["bump"]["real_time_factor"], 1)])
         for q, m in pairs:
             detail.append([tm, q["frequency_Hz"], q["damping_ratio_pct"], q["mode_shape"],

@@ -26,6 +26,14 @@ class Rig:
     sensors: dict
     rim_load: int | None = None     # the rim's LoadForceVector (change it after the static solve)
 
+    def equilibrium(self, settings) -> None:
+        """The static solve, then the tyre's switch from standing to rolling (if it has one)."""
+        from mbs import solver
+        solver.solve_static(self.mbs, settings)
+        switch = getattr(self.handle, "after_static", None)
+        if switch is not None:
+            switch(self.mbs)
+
     def release(self):
         self.mbs = self.SC = self.handle = None
 
@@ -37,12 +45,13 @@ def flat_rim_height_m(tyre, load_N: float) -> float:
 
 def build_rig(tyre, road, *, load_N: float | None = None, speed_m_s: float = 0.0, end_time_s: float = 1.0,
               x_start_m: float = 0.0, rim: str = "fixed", rim_mass_kg: float = 0.0, gravity: bool = False,
-              rim_height_m: float | None = None, x_range=None, side_force_N: float = 0.0) -> Rig:
+              rim_height_m: float | None = None, x_range=None, side_force_N: float = 0.0, travel=None) -> Rig:
     """``rim='fixed'``: the wheel centre held at ``rim_height_m`` (default: where the static curve carries
     ``load_N`` on level ground); ``rim='vertical'``: a rim body of ``rim_mass_kg`` on a vertical slider,
     pressed down by ``load_N`` (plus its weight with ``gravity``); ``rim='lateral'``: the same
     body also free sideways, pushed by ``side_force_N``.  The belt has no gravity unless asked
-    (the closed forms do not include it).  The road moves at ``speed_m_s`` (contact = 'time')."""
+    (the closed forms do not include it).  The road moves at ``speed_m_s`` (contact = 'time'), or by
+    ``travel`` = (t, s(t), v(t)) tables of a speed profile."""
     import exudyn as exu
     from exudyn.itemInterface import (LoadForceVector, MarkerBodyPosition, MarkerBodyRigid, ObjectJointGeneric,
                                       SensorBody)
@@ -78,7 +87,7 @@ def build_rig(tyre, road, *, load_N: float | None = None, speed_m_s: float = 0.0
     else:
         raise ValueError(f"rim must be 'fixed', 'vertical' or 'lateral', got {rim!r}")
     kw = dict(up_axis=2, contact="time", x_start_m=x_start_m, speed_m_s=speed_m_s, end_time_s=end_time_s,
-              name="tyre", x_range=x_range)
+              name="tyre", x_range=x_range, travel=travel)
     if hasattr(tyre, "ring"):
         handle = tyre.build(mbs, marker_rigid, road, load_N=load, gravity=g, **kw)
     else:

@@ -27,8 +27,10 @@ The model of Zegelaar (1998) and Maurice (2000) behind MF-Swift, built from this
   damper is the linear transient-slip tyre with relaxation lengths sigma = C / k (von Schlippe; Pacejka,
   Tyre and Vehicle Dynamics, chapter 7).  The lateral slip of a yawed wheel includes V psi: the force
   C_alpha psi on P from the belt's yaw angle is added by a linear ``ObjectGenericODE2`` coupling.
-  A weak spring k_c x 1e-4 holds P in the static solve (the slip law has no stiffness); it changes the
-  steady lateral force by 1e-4 and adds a drift time constant of 1e4 sigma / V (hours at ride speeds).
+  Standing (the static solve) the patch sticks to the road: held by 100 x the tread stiffness.  Rolling
+  (``handle.after_static``, run by :meth:`mbs.model.System.equilibrium`) the hold becomes the weak
+  C / (V T), offset so that its force carries on: the drift it allows relaxes with T = 1000 s, and at a
+  frequency f it adds 1 / (2 pi f T) of the slip damping's force (2e-4 at 1 Hz).
   Slip saturation (friction) is not modelled: ride slips are far below it (checked after a run).
 
 Compiled speed: every element is built-in and linear except the enveloping element, which is the same
@@ -52,8 +54,10 @@ from mbs.tyres.vertical import VerticalCharacteristic
 
 MODEL_NAME = "rigid-ring"
 PATCH_MASS_RATIO = 1e-3      # contact-patch node mass / belt mass: a numerical carrier of the slip lag
-PATCH_HOLD_RATIO = 1e-4      # weak spring on the patch node / tread stiffness (static solve)
+PATCH_HOLD_TIME_S = 1000.0   # weak spring on the rolling patch node: C / (V T), T the drift time constant
+PATCH_STAND_RATIO = 100.0    # standing (static solve): the patch held by 100 x the tread stiffness
 STIFFNESS_MARGIN = 1.05      # the sidewall must be this much stiffer than the tyre's stiffest tangent
+MIN_SLIP_SPEED_M_S = 0.1     # below, a speed profile's slip damping C / V is held at C / 0.1 m/s (nearly pinned)
 
 
 @dataclass(frozen=True)
@@ -229,10 +233,10 @@ class RigidRingTyre(EnvelopedRadialTyre):
         m_ground = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=list(patch_c)))
         kcx, kcy = r.tread_stiffness_N_per_m
         ccx, ccy = r.tread_damping_N_s_per_m
+        travel = kw.get("travel") if kw.get("contact") == "time" else None
         V = float(kw.get("speed_m_s", 0.0)) if kw.get("contact") == "time" else 0.0
-        if kw.get("travel") is not None:
-            raise InputError(f"tyre {self.name!r}: the rigid ring's slip damping needs a constant speed "
-                             "(a speed profile is not supported yet)")
+        if travel is not None:
+            V = max(float(np.min(travel[2])), MIN_SLIP_SPEED_M_S)    # the slip elements are needed
         extra = []
         if V <= 0.0:
             tread = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
@@ -248,9 +252,21 @@ class RigidRingTyre(EnvelopedRadialTyre):
                 damping=[ccx, ccy, 0.0]))
             Cx = r.slip_stiffness_per_load[0] * load
             Ca = r.slip_stiffness_per_load[1] * load
+            T = PATCH_HOLD_TIME_S
+            # standing, the patch sticks to the road (stiff hold); rolling (after the static solve,
+            # handle.after_static) the hold is the weak C / (V T), offset so that its force carries on
+            k_stand = [PATCH_STAND_RATIO * kcx, PATCH_STAND_RATIO * kcy, 0.0]
+            k_roll = [Cx / (V * T), Ca / (V * T), 0.0]
             slip = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
-                name=f"{name} slip", markerNumbers=[m_ground, mP],
-                stiffness=[PATCH_HOLD_RATIO * kcx, PATCH_HOLD_RATIO * kcy, 0.0], damping=[Cx / V, Ca / V, 0.0]))
+                name=f"{name} slip", markerNumbers=[m_ground, mP], stiffness=k_stand,
+                damping=[Cx / V, Ca / V, 0.0]))
+            handle.after_static = _start_rolling_factory(slip, k_stand, k_roll)
+            if travel is not None:       # speed profile: slip damping C / V(t), compiled
+                from exudyn.advancedUtilities import CreateSymbolicUserFunction
+                uf = _slip_force_factory(travel[0], travel[2], Cx, Ca)
+                fn = CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction", slip)
+                mbs.SetObjectParameter(slip, "springForceUserFunction", fn)
+                handle.keepalive.append(fn)
             # P stays at road level (its vertical coordinate locked to the ground)
             gn = mbs.AddNode(exu.itemInterface.NodePointGround(referenceCoordinates=list(patch_c)))
             mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[
@@ -280,3 +296,34 @@ class RigidRingTyre(EnvelopedRadialTyre):
             if mbs.GetObject(i)["objectType"] == "Ground":
                 return i
         return mbs.AddObject(ObjectGround())
+
+
+def _start_rolling_factory(slip, k_stand, k_roll):
+    """The switch from standing to rolling: the hold spring's stiffness to k_roll with the offset that
+    keeps its present force, k_roll (u - offset) = k_stand u."""
+    def start_rolling(mbs):
+        import exudyn as exu
+        u = np.asarray(mbs.GetObjectOutput(slip, exu.OutputVariableType.Displacement), float)
+        off = [float(u[i] * (1.0 - k_stand[i] / k_roll[i])) for i in (0, 1)] + [0.0]
+        mbs.SetObjectParameter(slip, "stiffness", list(k_roll))
+        mbs.SetObjectParameter(slip, "offset", off)
+    return start_rolling
+
+
+def _slip_force_factory(t_table, v_table, Cx, Ca):
+    """The patch's hold spring and its slip damping for a speed profile: F = k (u - offset) + C / V(t) v in
+    x and y, V(t) from the profile's table (held at MIN_SLIP_SPEED_M_S and above).  Factory: Exudyn's
+    argument check rejects closures with default arguments."""
+    from mbs.symbolic_curves import piecewise_linear
+    tt = np.asarray(t_table, float)
+    vv = np.maximum(np.asarray(v_table, float), MIN_SLIP_SPEED_M_S)
+
+    def slip_force(mbs, t, itemNumber, u, v, k, d, offset):
+        import exudyn as exu
+        esym = exu.symbolic
+        R_ = esym.Real
+        inv_v = R_(1.0) / piecewise_linear(t, tt, vv, "speed table")
+        return esym.Vector([k[0] * (u[0] - offset[0]) + R_(Cx) * inv_v * v[0],
+                            k[1] * (u[1] - offset[1]) + R_(Ca) * inv_v * v[1], R_(0.0)])
+
+    return slip_force

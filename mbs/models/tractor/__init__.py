@@ -114,7 +114,8 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     channels = _sensors(asm, p) + [c for h in handles.values() for c in h.channels]
     mbs.Assemble()
     return System(NAME, p, SC, mbs, channels=channels, end_time_s=end_time_s, keepalive=asm.elements.keepalive,
-                  bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points)
+                  bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points,
+                  after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)])
 
 
 def _sensors(asm, p):
