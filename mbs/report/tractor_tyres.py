@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from mbs.report import style
 from mbs.report.tractor import paper_table6
 from mbs.report.tractor_studies import bands_text, dominant_band, peak_bands
@@ -44,10 +46,31 @@ def match_table6(modes: list[dict], paper: list[dict]) -> list[tuple[dict, dict 
     return out
 
 
+def spectra_figure(out: Path, r: dict) -> str:
+    """One-third-octave spectra on the ISO 5008 rough track at 1.6 and 1.0 bar, each tyre model."""
+    fig, axes = style.figure(2, 2, height_in=6.0, sharex=True)
+    for col, pr in enumerate(TT.PRESSURES_BAR):
+        for row, (ch, label) in enumerate(((CASE1_CHANNEL, "tractor body, left front bushing"), ("seat", "seat"))):
+            ax = axes[row, col]
+            for tm in TT.TYRE_MODELS:
+                ride = r[tm]["rough"][pr]
+                ax.plot(ride["band_nominal_Hz"], ride[f"{ch}_band_level_dB"], ".-", label=tm)
+            style.band_axis(ax, np.asarray(r[TT.TYRE_MODELS[0]]["rough"][pr]["band_nominal_Hz"]))
+            ax.set_title(f"{label}, {pr:g} bar")
+            ax.set_ylabel("level [dB re 1e-6 m/s$^2$]")
+    axes[0, 0].legend(fontsize=7)
+    style.save(fig, out, "tractor_tyre_models_spectra")
+    return "![tyre models, ISO 5008 spectra](tractor_tyre_models_spectra.png)"
+
+
+def _verdict(ok: bool, in_kind: bool = False) -> str:
+    return "yes" if ok else ("in kind" if in_kind else "no")
+
+
 def section(out: Path, quick: bool, results: dict) -> str:
     r = TT.read(results["tyres"])
     paper = paper_table6()
-    rows, detail = [], []
+    rows, detail, findings = [], [], []
     for tm in TT.TYRE_MODELS:
         modes = [m for m in r[tm]["modal"]["modes"] if m["frequency_hz"] > DRIFT_HZ]
         pairs = match_table6(modes, paper)
@@ -60,6 +83,15 @@ def section(out: Path, quick: bool, results: dict) -> str:
         (_, La), (_, Lb) = dominant_band(base, CASE1_CHANNEL), dominant_band(low, CASE1_CHANNEL)
         fa, fb = peak_bands(base, CASE1_CHANNEL), peak_bands(low, CASE1_CHANNEL)
         peaks = dict(r[tm]["bump"]["peaks_m_s2"])
+        fp, zp = PAPER["sway"]
+        findings.append([tm,
+                         f"{_verdict(len(hit) >= 12)} ({len(hit)} of {len(paper)})",
+                         "-" if sway is None else _verdict(
+                             abs(sway["frequency_hz"] - fp) <= FREQUENCY_TOLERANCE * fp
+                             and abs(100 * sway["damping_ratio"] - zp) <= DAMPING_TOLERANCE * zp,
+                             abs(100 * sway["damping_ratio"] - zp) <= DAMPING_TOLERANCE * zp),
+                         _verdict((fa, fb) == ([2.5], [2.0]), max(fb) < max(fa)),
+                         _verdict(Lb > La)])
         rows.append([tm, f"{len(hit)} / {len(paper)}", f"{len(damp)} / {len(hit)}",
                      "-" if sway is None else f"{sway['frequency_hz']:.2f} Hz, {100 * sway['damping_ratio']:.1f} %",
                      f"{bands_text(fa)} -> {bands_text(fb)}", f"{Lb - La:+.2f}",
@@ -79,14 +111,21 @@ def section(out: Path, quick: bool, results: dict) -> str:
     dheader = ["tyre model", "paper f [Hz]", "paper damping [%]", "paper mode shape", "matched f [Hz]",
                "matched damping [%]", "matched mode"]
     style.write_csv(out / "tractor_tyre_models_table6.csv", dheader, detail)
+    fheader = ["tyre model", "Table 6: at least 12 of 14 modes matched", "body sway 2.21 Hz at 13.7 %",
+               "case 1: dominant body band 2.5 -> 2 Hz", "case 1: total level rises (+1.23 dB)"]
+    style.write_csv(out / "tractor_tyre_models_findings.csv", fheader, findings)
     return (style.markdown_table(header, rows) + "\n\n"
             f"A paper mode counts as matched when a mode of this model whose description contains the paper's "
             f"leading shape lies within {100 * FREQUENCY_TOLERANCE:g} % of its frequency (one model mode per paper "
             f"mode, nearest first); its damping agrees when it is within {100 * DAMPING_TOLERANCE:g} % of the "
             "paper's value. The rigid ring's modes are at the ride speed (the slip law depends on it); its free "
-            f"lateral drift below {DRIFT_HZ:g} Hz is left out. Mode-by-mode pairs: `tractor_tyre_models_table6.csv`. "
+            "drift (longitudinal, lateral, heading) gives over-damped roots, not modes. Mode-by-mode pairs: "
+            "`tractor_tyre_models_table6.csv`. "
             "Bump peaks: the validation run (6 km/h"
             + (", first 12 s only: --quick" if quick else "") + "). Case study 1: ISO 5008 rough track"
             + (" (first 9 s only: --quick)" if quick else "") + ", tractor body at the left front bushing. "
             "Why the rigid ring's bump peaks are lower (its slip law, switched in a test, not its belt's "
-            "inertia): docs/tyres.md.")
+            "inertia): docs/tyres.md.\n\n"
+            "Which paper finding each tyre reproduces ('yes': within the tolerances above, or the same bands; "
+            "'in kind': the sway damping alone agrees, the dominant band moves down):\n\n"
+            + style.markdown_table(fheader, findings) + "\n\n" + spectra_figure(out, r))
