@@ -34,9 +34,12 @@ ZERO_HZ = 1e-3     # a "mode" below this is a rigid-body motion or a lost eigenv
 
 def _check_modes(data: dict) -> None:
     """The models stand on their tyres: none has free rigid-body motion, so a 0 Hz mode is a numerical
-    artefact (an eigenvalue lost to ill-conditioning, e.g. a stiffness many decades above the others)."""
+    artefact (an eigenvalue lost to ill-conditioning, e.g. a stiffness many decades above the others),
+    except the ``drift_motions`` a model declares (a vehicle rolling on slip tyres drifts: over-damped
+    roots near 0 Hz)."""
     zero = [m["description"] for m in data["modes"] if not m["frequency_hz"] > ZERO_HZ]
-    zero += [f"overdamped {f:.3g} Hz" for f in data["overdamped_modes_hz"] if not f > ZERO_HZ]
+    drift = [f for f in data["overdamped_modes_hz"] if not f > ZERO_HZ]
+    zero += [f"overdamped {f:.3g} Hz" for f in drift[data.get("drift_motions", 0):]]
     if zero:
         raise SolverError(f"modal analysis gave {len(zero)} mode(s) at 0 Hz ({'; '.join(zero)}) in a model "
                           "without free rigid-body motion: the eigenvalue problem is ill-conditioned")

@@ -70,6 +70,9 @@ class System:
     points: dict = field(default_factory=dict)
     # called with mbs after the static solve, before any motion (a rolling tyre's patch held at rest)
     after_static: list = field(default_factory=list)
+    # free motions of the moving system (a vehicle rolling on slip tyres drifts in x, y and heading): the
+    # modal analysis finds that many near-zero over-damped roots, which are then not an error
+    drift_motions: int = 0
 
     def equilibrium(self, settings) -> None:
         """The static equilibrium (the initial state of every later analysis), then the ``after_static``

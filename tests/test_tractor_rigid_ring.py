@@ -88,3 +88,15 @@ def test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt(tmp_path):
     assert np.all(ring < 0.75 * env)
     assert light == pytest.approx(ring, rel=0.03)
     assert pinned == pytest.approx(env, rel=0.02)
+
+
+def test_declared_drift_roots_are_not_an_error_but_one_more_is():
+    from mbs.cli import _check_modes
+    from mbs.errors import SolverError
+    data = {"modes": [], "unstable_modes_hz": [], "stiffness_condition_number": 1.0, "drift_motions": 3,
+            "overdamped_modes_hz": [1e-5, 2e-4, 2e-4, 0.4]}
+    _check_modes(data)
+    with pytest.raises(SolverError, match="1 mode"):
+        _check_modes(dict(data, overdamped_modes_hz=[1e-5, 1e-5, 2e-4, 2e-4, 0.4]))
+    with pytest.raises(SolverError, match="3 mode"):
+        _check_modes(dict(data, drift_motions=0))

@@ -115,7 +115,8 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     mbs.Assemble()
     return System(NAME, p, SC, mbs, channels=channels, end_time_s=end_time_s, keepalive=asm.elements.keepalive,
                   bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points,
-                  after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)])
+                  after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)],
+                  drift_motions=3 if any(getattr(h, "after_static", None) for h in handles.values()) else 0)
 
 
 def _sensors(asm, p):
