@@ -54,14 +54,16 @@ def cmd_modal(args) -> int:
     if not args.f_max > 0:
         raise InputError(f"--f-max: must be > 0 Hz, got {args.f_max:g}")
     res = runs.modal(args.model, parse_set_options(args.set), args.params, f_max_hz=args.f_max,
-                     variant=args.variant)
+                     variant=args.variant, rolling=not args.at_rest)
     data = res.to_json()
     _check_modes(data)
     if args.json:
         print(json.dumps(to_jsonable(data), indent=2))
         return 0
+    rolling = data.get("rolling_speed_km_h")
     print(f"{data['model']}: {data['dof']} DOF, {data['redundant_constraints']} redundant constraints, "
-          f"modes up to {args.f_max:g} Hz")
+          f"modes up to {args.f_max:g} Hz" + (f", tyres rolling at {rolling:g} km/h (--at-rest: standing)"
+                                              if rolling else ""))
     elastic = [sum(m.elastic_share.values()) for m in res.modes]
     show_elastic = any(e > 0 for e in elastic)
     print(f"{'f_n [Hz]':>9} {'f_d [Hz]':>9} {'zeta':>7}" + (f" {'elastic':>7}" if show_elastic else "")
@@ -242,6 +244,8 @@ def parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("modal", help="modal analysis of the linearised model at static equilibrium")
     _add_model_args(sp)
+    sp.add_argument("--at-rest", action="store_true",
+                    help="tyres whose law depends on the speed (the tractor's rigid ring) at rest, not rolling")
     sp.add_argument("--f-max", type=float, default=30.0, metavar="HZ",
                     help="list the modes up to this natural frequency (default 30 Hz; e.g. 200 for the "
                          "flexible body's elastic modes)")

@@ -73,6 +73,7 @@ class System:
     # free motions of the moving system (a vehicle rolling on slip tyres drifts in x, y and heading): the
     # modal analysis finds that many near-zero over-damped roots, which are then not an error
     drift_motions: int = 0
+    rolling_speed_km_h: float | None = None      # tyres whose law depends on the speed are rolling at it
 
     def equilibrium(self, settings) -> None:
         """The static equilibrium (the initial state of every later analysis), then the ``after_static``
@@ -216,11 +217,16 @@ class VehicleModel(ABC):
         finally:
             system.release()
 
-    def modes(self, f_max_hz: float = 30.0, energies: bool = True):
+    #: the model's tyres can depend on the speed (slip): ``modes(rolling=False)`` builds them at rest
+    ROLLING_TYRES = False
+
+    def modes(self, f_max_hz: float = 30.0, energies: bool = True, rolling: bool = True):
         """:class:`mbs.analysis.modal.ModalResult`: the complex modes up to ``f_max_hz`` with body motion and
-        (``energies``) the force elements' energy shares and the elements in resonance."""
+        (``energies``) the force elements' energy shares and the elements in resonance.  ``rolling``: tyres
+        whose law depends on the speed (the tractor's rigid ring) are linearised at the ride speed, or at
+        rest with ``rolling=False`` (other models and tyres are the same either way)."""
         from mbs.analysis.modal import modes
-        system = self.build()
+        system = self.build(**({} if rolling or not self.ROLLING_TYRES else {"rolling": False}))
         try:
             return modes(system, self.solver_settings(), f_max_hz, energies=energies)
         finally:

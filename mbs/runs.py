@@ -25,9 +25,10 @@ def params(name: str, overrides=None, param_file=None, variant=None):
     return models.load_params(name, param_file, overrides, variant)
 
 
-def modal(name: str, overrides=None, param_file=None, f_max_hz: float = 30.0, variant=None):
-    """:class:`mbs.analysis.modal.ModalResult` up to ``f_max_hz``."""
-    return model(name, overrides, param_file, variant).modes(f_max_hz)
+def modal(name: str, overrides=None, param_file=None, f_max_hz: float = 30.0, variant=None, rolling: bool = True):
+    """:class:`mbs.analysis.modal.ModalResult` up to ``f_max_hz`` (``rolling=False``: speed-dependent tyres
+    at rest)."""
+    return model(name, overrides, param_file, variant).modes(f_max_hz, rolling=rolling)
 
 
 def static(name: str, overrides=None, param_file=None, variant=None) -> dict:

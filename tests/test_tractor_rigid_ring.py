@@ -100,3 +100,23 @@ def test_declared_drift_roots_are_not_an_error_but_one_more_is():
         _check_modes(dict(data, overdamped_modes_hz=[1e-5, 1e-5, 2e-4, 2e-4, 0.4]))
     with pytest.raises(SolverError, match="3 mode"):
         _check_modes(dict(data, drift_motions=0))
+
+
+def test_the_extra_damping_is_the_rolling_slip():
+    """Switched: the same rigid-ring tractor at rest (the patch on the road, no slip damping) has the
+    enveloped tyre's body-mode damping back (measured: sway 1.6 against 1.8 %, yaw 2.3 against 3.8 %);
+    rolling at 6 km/h: 11.2 % and 14.8 %."""
+    def sway_yaw(res):
+        pick = {}
+        for m in res.modes:
+            for key in ("tractor body sway", "tractor body yaw"):
+                if m.description.startswith(key) and key not in pick:
+                    pick[key] = m.damping_ratio
+        return pick
+    model = models.get("tractor", overrides=RING)
+    rolling, rest = sway_yaw(model.modes(f_max_hz=4)), sway_yaw(model.modes(f_max_hz=4, rolling=False))
+    env = sway_yaw(models.get("tractor").modes(f_max_hz=4))
+    for key in env:
+        assert rest[key] < 1.5 * env[key]
+        assert rolling[key] > 3 * rest[key]
+    assert models.get("tractor", overrides=RING).modes(f_max_hz=1, rolling=False).rolling_speed_km_h is None

@@ -72,12 +72,14 @@ class ModalResult:
     unstable_hz: list[float] = field(default_factory=list)   # |lambda| / 2 pi of eigenvalues with Re > 0
     stiffness_condition: float = 1.0    # condition number of K: far above 1e12, the eigenvalues are round-off
     drift_motions: int = 0              # near-zero roots the model declares (a rolling vehicle's free drift)
+    rolling_speed_km_h: float | None = None   # speed the rolling tyres were linearised at (None: none rolls)
 
     def to_json(self) -> dict:
         return {"model": self.model, "dof": self.dof, "redundant_constraints": self.redundant_constraints,
                 "f_max_hz": self.f_max_hz, "modes": [m.to_json() for m in self.modes],
                 "overdamped_modes_hz": self.overdamped_hz, "unstable_modes_hz": self.unstable_hz,
-                "stiffness_condition_number": self.stiffness_condition, "drift_motions": self.drift_motions}
+                "stiffness_condition_number": self.stiffness_condition, "drift_motions": self.drift_motions,
+                "rolling_speed_km_h": self.rolling_speed_km_h}
 
 
 # ------------------------------------------------------------------------------- linear algebra
@@ -277,4 +279,4 @@ def modes(system, settings, f_max_hz: float = 30.0, resonance_threshold: float =
         m.description = _describe_by_coordinates(m) if m.participation else _describe_by_bodies(m)
         out.append(m)
     return ModalResult(system.name, dof["dof"], dof["redundant_constraints"], out, over, f_max_hz, unstable,
-                       float(np.linalg.cond(K)), system.drift_motions)
+                       float(np.linalg.cond(K)), system.drift_motions, system.rolling_speed_km_h)

@@ -67,16 +67,18 @@ class Tractor(VehicleModel):
     NAME, PARAM_FILE, SCHEMA = NAME, PARAM_FILE, SCHEMA
     ALIASES, SUBFILE_PREFIXES = ALIASES, SUBFILE_PREFIXES
     TAKES_SPEED_PROFILE = True
+    ROLLING_TYRES = True
 
     def wheelbase_m(self) -> float:
         return self.params["body.wheelbase_m"]
 
     def assemble(self, road=None, end_time_s: float = 0.0, force_elements: str = "symbolic",
-                 speed_profile=None) -> System:
+                 speed_profile=None, rolling: bool = True) -> System:
         """``force_elements``: 'symbolic' (compiled curves), 'python' (callbacks) or 'linear' (built-in
         linear elements at the curves' slope at zero), see :class:`mbs.force_elements.ElementSet`;
-        ``speed_profile``: (times_s, speeds_km_h) instead of the constant ``ride.speed_km_h``."""
-        return _assemble(self, road, end_time_s, force_elements, speed_profile)
+        ``speed_profile``: (times_s, speeds_km_h) instead of the constant ``ride.speed_km_h``;
+        ``rolling=False``: the tyres at rest (the rigid ring's patch on the road, no slip)."""
+        return _assemble(self, road, end_time_s, force_elements, speed_profile, rolling)
 
     def solver_settings(self, end_time_s: float = 1.0):
         s = super().solver_settings(end_time_s)
@@ -92,7 +94,8 @@ class Tractor(VehicleModel):
         return s
 
 
-def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, speed_profile) -> System:
+def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, speed_profile,
+              rolling: bool = True) -> System:
     p = model.params
     if force_elements not in MODES:
         raise ValueError(f"force_elements must be one of {MODES}, got {force_elements!r}")
@@ -103,8 +106,10 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     cabin.build(asm, p)
     seat.build(asm, p)
     front_axle.build(asm, p)
-    kin = {"x_front0_m": model.x_front0_m(), "speed_m_s": model.speed_m_s(), "end_time_s": end_time_s,
-           "travel": None}
+    if not rolling and (road is not None or speed_profile is not None):
+        raise ValueError("the tractor at rest (rolling=False) takes no road and no speed profile")
+    kin = {"x_front0_m": model.x_front0_m(), "speed_m_s": model.speed_m_s() if rolling else 0.0,
+           "end_time_s": end_time_s, "travel": None}
     if speed_profile is not None:
         h = p["solver.time_step_s"]
         t = np.arange(0.0, end_time_s + 2.5 * h, h)
@@ -116,7 +121,9 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     return System(NAME, p, SC, mbs, channels=channels, end_time_s=end_time_s, keepalive=asm.elements.keepalive,
                   bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points,
                   after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)],
-                  drift_motions=3 if any(getattr(h, "after_static", None) for h in handles.values()) else 0)
+                  drift_motions=3 if any(getattr(h, "after_static", None) for h in handles.values()) else 0,
+                  rolling_speed_km_h=(kin["speed_m_s"] * 3.6 if any(getattr(h, "ring", None) for h in handles.values())
+                                      and rolling and speed_profile is None else None))
 
 
 def _sensors(asm, p):
