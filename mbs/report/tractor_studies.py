@@ -165,13 +165,16 @@ def section(out: Path, quick: bool, results: dict) -> str:
     seat_peak = float(seat_f[int(np.argmax(base["seat_Wk_weighted_rms_m_s2"]))])
     findings = [
         ["body spectrum peak band", "2.5 Hz", bands_text(f_body),
-         ("yes" if len(f_body) == 1 else "in part (tie)") if 2.5 in f_body else "no"],
+         ("yes" if len(f_body) == 1 else "in part (tie)") if 2.5 in f_body else "no",
+         f"yes: 2.5 Hz is the only band within {TIE_DB:g} dB of the maximum; in part: one of several"],
         ["body -> cabin increment at the front bushings, 16 and 20 Hz", "> 20 dB",
-         ", ".join(f"{inc_front[i]:.1f} dB" for i in i16), "yes" if all(inc_front[i] > 20 for i in i16) else "no"],
+         ", ".join(f"{inc_front[i]:.1f} dB" for i in i16), "yes" if all(inc_front[i] > 20 for i in i16) else "no",
+         "yes: both bands above 20 dB"],
         ["body -> cabin increment at the front bushings, 6.3-125 Hz", ">= 5 dB in every band",
-         f"{np.min(inc_front[hi_band]):.1f} dB at least", "yes" if np.min(inc_front[hi_band]) >= 5 else "no"],
+         f"{np.min(inc_front[hi_band]):.1f} dB at least", "yes" if np.min(inc_front[hi_band]) >= 5 else "no",
+         "yes: the smallest band increment 6.3-125 Hz at least 5 dB"],
         ["weighted seat spectrum maximum", "1.6-3.15 Hz bands", f"{seat_peak:g} Hz",
-         "yes" if 1.6 <= seat_peak <= 3.15 else "no"],
+         "yes" if 1.6 <= seat_peak <= 3.15 else "no", "yes: the largest Wk-weighted band in 1.6-3.15 Hz"],
     ]
 
     # case study 1: tyres
@@ -185,9 +188,12 @@ def section(out: Path, quick: bool, results: dict) -> str:
         fa, fb = peak_bands(base, "body_front_bushing_left"), peak_bands(c1[-1][1], "body_front_bushing_left")
         findings += [["case 1: dominant body band, 1.6 -> 1.0 bar", "2.5 -> 2 Hz",
                       f"{bands_text(fa)} -> {bands_text(fb)}",
-                      "yes" if (fa, fb) == ([2.5], [2.0]) else ("in kind" if max(fb) < max(fa) else "no")],
+                      "yes" if (fa, fb) == ([2.5], [2.0]) else ("in kind" if max(fb) < max(fa) else "no"),
+                      "yes: the same single bands; in kind: the dominant band moves down"],
                      ["case 1: total unweighted level, 1.6 -> 1.0 bar", "124.92 -> 126.15 dB (+1.23)",
-                      f"{La:.2f} -> {Lb:.2f} dB ({Lb - La:+.2f})", "in kind" if Lb > La else "no"]]
+                      f"{La:.2f} -> {Lb:.2f} dB ({Lb - La:+.2f})",
+                      "yes" if abs((Lb - La) - 1.23) <= 0.5 else ("in kind" if Lb > La else "no"),
+                      "yes: the change within 0.5 dB of +1.23 dB (a band level's scatter here); in kind: it rises"]]
     # case study 2: front bushings
     c2 = sorted([(1.0, base)] + [(float(k.rsplit("-", 1)[1]), r) for k, r in res.items()
                                  if k.startswith("front-bushing-damping-")])
@@ -198,7 +204,8 @@ def section(out: Path, quick: bool, results: dict) -> str:
     findings.append(["case 2: cabin level 8-12.5 Hz at the left spring-damper vs bushing damping",
                      "strongly dependent; less damping, more level",
                      ", ".join(f"{100 * f:g} %: {L:.1f} dB" for f, L in lv2),
-                     "yes" if all(a[1] > b[1] for a, b in zip(lv2, lv2[1:])) else "no"])
+                     "yes" if all(a[1] > b[1] for a, b in zip(lv2, lv2[1:])) else "no",
+                     "yes: the level falls at every step of damping"])
     # case study 3: rear spring-dampers
     c3 = sorted([(1.0, base)] + [(float(k.rsplit("-", 1)[1]), r) for k, r in res.items()
                                  if k.startswith("rear-damping-")])
@@ -212,7 +219,8 @@ def section(out: Path, quick: bool, results: dict) -> str:
                          "minimal difference; 80 % lowest, 120 % highest",
                          ", ".join(f"{100 * f:g} %: {L:.2f} dB" for f, L in lv3),
                          ("yes" if all(a[1] < b[1] for a, b in zip(lv3, lv3[1:])) else "small, other order")
-                         if spread < 1.0 else f"no ({spread:.1f} dB spread)"])
+                         if spread < 1.0 else f"no ({spread:.1f} dB spread)",
+                         "yes: spread below 1 dB and the level rises with damping"])
     # speed profile
     parts += ["### Speed profile over the big bump (Figure 13)", speed_figure(out, res)]
     peaks = []
@@ -228,13 +236,15 @@ def section(out: Path, quick: bool, results: dict) -> str:
     if len(peaks) > 1:
         findings.append(["speed profile: the big-bump response depends on the speed", "strongly (Figure 13)",
                          f"peak {peaks[0][1]:.2f} -> {peaks[-1][1]:.2f} m/s2, {peaks[-1][2] - peaks[0][2]:+.2f} s later",
-                         "in kind" if abs(peaks[-1][1] / peaks[0][1] - 1) > 0.05 else "no"])
-    header = ["finding", "paper", "this model", "agrees"]
+                         "in kind" if abs(peaks[-1][1] / peaks[0][1] - 1) > 0.05 else "no",
+                         "in kind: the peak changes by more than 5 % (the paper gives no number)"])
+    header = ["finding", "paper", "this model", "agrees", "criterion"]
     style.write_csv(out / "tractor_studies_vs_paper.csv", header, findings)
     parts += ["### Findings beside the paper", style.markdown_table(header, findings),
               "Where it does not agree: the track is a surrogate (the standard's ordinates are copyrighted), the "
               "tyre, bushing and damper curves are documented stand-ins for the paper's missing Figures 4, 5 and 7, "
-              "and the tyres have no FTire belt dynamics; docs/tractor.md discusses each row.",
+              "and the default tyre has no belt dynamics (the rigid ring's effect: section 'three tyre models side by "
+              "side'); docs/tractor.md discusses each row.",
               "Real-time factors of these rides: " + ", ".join(f"{k} {r['real_time_factor']:.1f}x"
                                                                for k, r in res.items()) + "."]
     return "\n\n".join(parts)
