@@ -31,7 +31,9 @@ The model of Zegelaar (1998) and Maurice (2000) behind MF-Swift, built from this
   (``handle.after_static``, run by :meth:`mbs.model.System.equilibrium`) the hold becomes the weak
   C / (V T), offset so that its force carries on: the drift it allows relaxes with T = 1000 s, and at a
   frequency f it adds 1 / (2 pi f T) of the slip damping's force (2e-4 at 1 Hz).
-  Slip saturation (friction) is not modelled: ride slips are far below it (checked after a run).
+  Slip saturation (friction) is not modelled: the channels ``<name>_tread_longitudinal_N`` and
+  ``<name>_tread_lateral_N`` with ``<name>_force_N`` give the friction a ride asks of the road (up to
+  0.77 of the vertical force in the big bump's rebound on the paper's bump track: docs/tyres.md).
 
 Compiled speed: every element is built-in and linear except the enveloping element, which is the same
 compiled symbolic function as the enveloped tyre's.
@@ -282,8 +284,14 @@ class RigidRingTyre(EnvelopedRadialTyre):
             extra = [slip]
         sw_sensor = mbs.AddSensor(SensorObject(objectNumber=sidewall, outputVariableType=OV.ForceLocal,
                                                storeInternal=True))
+        tread_sensor = mbs.AddSensor(SensorObject(objectNumber=tread, outputVariableType=OV.Force,
+                                                  storeInternal=True))
+        # tread forces on the belt (the connector's force is on its first marker, the road or the patch):
+        # with the vertical force, the friction a ride asks of the road
         handle.channels = handle.channels + [Channel(f"{name}_sidewall_vertical_N", sw_sensor, 2),
-                                             Channel(f"{name}_sidewall_longitudinal_N", sw_sensor, 0)]
+                                             Channel(f"{name}_sidewall_longitudinal_N", sw_sensor, 0),
+                                             Channel(f"{name}_tread_longitudinal_N", tread_sensor, 0, scale=-1.0),
+                                             Channel(f"{name}_tread_lateral_N", tread_sensor, 1, scale=-1.0)]
         handle.ring = {"belt": belt, "belt_node": belt_node, "sidewall": sidewall, "tread": tread,
                        "slip": extra[0] if extra else None, "belt_marker": m_belt}
         return handle
