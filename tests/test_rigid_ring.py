@@ -369,3 +369,25 @@ def test_speed_profile_slip_damping_follows_the_speed():
     for lo, hi, V in ((1.2, 1.5, 2.0), (2.5, 3.0, 4.0)):      # from 6 relaxation times sigma / V on
         sel = (tt > lo) & (tt < hi)
         assert np.mean(step[sel, 2]) == pytest.approx(2000.0 * V / C, rel=0.01)
+
+
+def test_quasi_static_step_enveloping_is_the_enveloped_tyres():
+    """Rim held at its static height, road moving at 0.3 m/s over a 50 mm step: the ring's vertical and
+    longitudinal road forces equal the enveloped tyre's on the same rig (its residual profile is the
+    enveloped profile with every level moved by the same load's sidewall deflection), within 0.5 % of the
+    peak; tests/test_tyres.py checks the enveloped tyre against the radial-spring reference."""
+    step = (np.array([-50.0, 0.0, 0.002, 50.0]), np.array([0.0, 0.0, 0.05, 0.05]))
+    V, T = 0.3, 4.0
+    out = {}
+    for label, tyre in (("ring", RigidRingTyre("rear_520_70R38")), ("enveloped", EnvelopedRadialTyre("rear_520_70R38"))):
+        rig = build_rig(tyre, step, load_N=16550.0, speed_m_s=V, end_time_s=T, x_start_m=-0.6, x_range=(-1.5, 1.5))
+        s = _settings(h=2e-3, T=T)
+        rig.equilibrium(s)
+        solver.solve_dynamic(rig.mbs, s)
+        ch = {c.name: c for c in rig.handle.channels}
+        out[label] = [c.scale * rig.mbs.GetSensorStoredData(ch[n].sensor)[:, 1 + c.component]
+                      for n in ("tyre_force_N", "tyre_longitudinal_force_N") for c in [ch[n]]]
+    for k, least in ((0, 20000.0), (1, 2000.0)):
+        peak = np.max(np.abs(out["enveloped"][k]))
+        assert peak > least
+        assert np.max(np.abs(out["ring"][k] - out["enveloped"][k])) < 0.005 * peak   # measured 0.06 / 0.23 %
