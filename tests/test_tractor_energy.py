@@ -1,6 +1,8 @@
-"""The undamped tractor keeps its energy: kinetic + gravity + every force element's stored energy."""
+"""The undamped tractor keeps its energy: kinetic + gravity + every force element's stored energy, with the
+shipped seat and with a 33 kN/m seat spring; what is left is integration error (it shrinks with the step)."""
 
 import numpy as np
+import pytest
 import exudyn as exu
 
 from mbs import models, solver
@@ -23,8 +25,53 @@ def inertia_tensor(v):
     return np.array([[v[0], v[5], v[4]], [v[5], v[1], v[3]], [v[4], v[3], v[2]]])
 
 
-def test_undamped_tractor_conserves_energy():
-    p = models.load_params("tractor", overrides=UNDAMPED)
+def joint_group(mbs, body) -> list[int]:
+    """``body`` and every body tied to it through joints (the Exudyn objects 'Joint...'), transitively."""
+    links = [{int(mbs.GetMarker(k)["bodyNumber"]) for k in o["markerNumbers"]}
+             for o in (mbs.GetObject(i) for i in range(mbs.systemData.NumberOfObjects()))
+             if o["objectType"].startswith("Joint")]
+    group, grown = {int(body)}, True
+    while grown:
+        grown = False
+        for link in links:
+            if link & group and not link <= group:
+                group |= link
+                grown = True
+    return sorted(group)
+
+
+def push(mbs, body, axis: int, speed_m_s: float, velocities) -> float:
+    """Start ``body`` at ``speed_m_s`` along global ``axis``, together with every body jointed to it.
+
+    A velocity given to one body of a jointed group violates the joints' velocity constraints; the index-3
+    trapezoidal rule (rho_inf = 1) corrects the positions but never the velocities: the relative velocity
+    alternates in sign at every step for the whole run and the energy read from the velocities is not that
+    of the motion. A common translation of the group satisfies every joint. Returns the kinetic energy put in.
+    """
+    energy = 0.0
+    for b in joint_group(mbs, body):
+        obj = mbs.GetObject(b)
+        if "nodeNumber" not in obj:
+            raise ValueError(f"push: body {obj['name']} ({obj['objectType']}) has no node to move")
+        velocities[mbs.GetNodeODE2Index(obj["nodeNumber"]) + axis] = speed_m_s
+        energy += 0.5 * float(obj.get("physicsMass", obj.get("mass"))) * speed_m_s ** 2
+    return energy
+
+
+def stiff_seat_curve(p, path, stiffness_N_per_m=33e3):
+    """The shipped seat curve scaled to ``stiffness_N_per_m`` about the ride height (stops scaled alike)."""
+    c = read_curve(p["seat.suspension_curve"])
+    c = c.scaled(stiffness_N_per_m / float(c.slope(0.0)[0]))
+    rows = "\n".join(f"{x:.17g},{y:.17g}" for x, y in zip(c.x, c.y))
+    path.write_text(f"# the shipped seat curve scaled to {stiffness_N_per_m:g} N/m (energy test)\n"
+                    f"deflection_m,force_N\n{rows}\n")
+    return str(path)
+
+
+def energy_drift(overrides=None):
+    """Peak-to-peak of the total energy over the energy put in: the undamped tractor started with its body
+    thrown up and its cabin pushed sideways."""
+    p = models.load_params("tractor", overrides=dict(UNDAMPED, **(overrides or {})))
     m = T.Tractor(p).build()
     mbs = m.mbs
     OV, II = exu.OutputVariableType, exu.itemInterface
@@ -53,10 +100,10 @@ def test_undamped_tractor_conserves_energy():
     s = T.Tractor(p).solver_settings(end_time_s=4.0)
     solver.solve_static(mbs, s)
     v0 = np.array(mbs.systemData.GetODE2Coordinates_t(configuration=exu.ConfigurationType.Initial))
-    body = mbs.GetObject(m.bodies["tractor body"][0])["nodeNumber"]
-    cabin = mbs.GetObject(m.bodies["cabin"][0])["nodeNumber"]
-    v0[mbs.GetNodeODE2Index(body) + 2] = 0.15      # body thrown up, cabin rolled sideways
-    v0[mbs.GetNodeODE2Index(cabin) + 1] = 0.05
+    # body thrown up, cabin pushed sideways; each with what is jointed to it (front axle and wishbones; seat
+    # and driver), or the start is inconsistent (measured: 0.48 % drift with the 33 kN/m seat, docs/tractor.md)
+    put_in = (push(mbs, m.bodies["tractor body"][0], 2, 0.15, v0)
+              + push(mbs, m.bodies["cabin"][0], 1, 0.05, v0))
     mbs.systemData.SetODE2Coordinates_t(v0, configuration=exu.ConfigurationType.Initial)
     solver.solve_dynamic(mbs, s)
 
@@ -101,12 +148,25 @@ def test_undamped_tractor_conserves_energy():
             k = np.diag(obj["stiffness"])
             r = data(s2)
             E = E + 0.5 * np.sum(k[:3] * x * x, axis=1) + 0.5 * k[4] * r[:, 1] ** 2
-    m_body = mbs.GetObject(m.bodies["tractor body"][0])["mass"]
-    m_cabin = mbs.GetObject(m.bodies["cabin"][0])["mass"]
-    put_in = 0.5 * m_body * 0.15 ** 2 + 0.5 * m_cabin * 0.05 ** 2
     # The trapezoidal rule (rho_inf = 1) keeps the energy of the linear parts exactly, but the modes above
     # the Nyquist frequency (0.01 kg dummy bodies on 1e6 N/m mounts: 1.6 kHz at h = 1 ms) alternate sign
     # every step and their sampled energy with them: the energy is read as the mean of two steps.
     E2 = 0.5 * (E[1:] + E[:-1])
-    drift = np.ptp(E2) / put_in
-    assert drift < 3e-3, drift
+    return np.ptp(E2) / put_in
+
+
+@pytest.mark.parametrize("seat", ["shipped seat", "33 kN/m seat"])
+def test_undamped_tractor_conserves_energy(seat, tmp_path):
+    over = {} if seat == "shipped seat" else {
+        "seat.suspension_curve": stiff_seat_curve(models.load_params("tractor"), tmp_path / "seat.csv")}
+    assert energy_drift(over) < 3e-3
+
+
+def test_energy_error_is_integration_error(tmp_path):
+    """What is left must shrink with the step (the trapezoidal rule is second order; at least first order is
+    asked for, the kinks of the curves and the cushion's lift-off cost some). An energy term missing from the
+    model or from this bookkeeping does not shrink: 0.564 / 0.483 % at 2 / 1 ms with the inconsistent start."""
+    over = {"seat.suspension_curve": stiff_seat_curve(models.load_params("tractor"), tmp_path / "seat.csv")}
+    coarse = energy_drift(dict(over, **{"solver.time_step_s": 2e-3}))
+    fine = energy_drift(dict(over, **{"solver.time_step_s": 1e-3}))
+    assert fine < 0.5 * coarse, (coarse, fine)
