@@ -14,7 +14,7 @@ under it or the wheel moves along it):
 * sidewall: per node radial and tangential springs to the rim (k_r ds, k_t ds, ds = 2 pi R/N) in the
   rim's frame, and a lateral one (k_y ds) that keeps the belt in the wheel plane (3-D models); dampers
   proportional to these springs;
-* tread: per node in the lower half of the ring a contact point at the tread surface (t = R0 - R
+* tread: per node within 60 deg of the bottom a contact point at the tread surface (t = R0 - R
   outwards of the node, R0 the unloaded radius) on the road averaged over the node's share of the
   circumference (a tread block ds0 = 2 pi R0 / N long); normal force k_tr ds0 d + c_tr d' (faded in over
   ``tread_ramp_deflection_m``), zero and lift-off for d <= 0, directed along the averaged road's normal;
@@ -29,8 +29,9 @@ linear in the rim's rotation coordinates.  The contact is non-linear (lift-off, 
 Exudyn realisation, compiled throughout: one ``ObjectGenericODE2`` holds the belt nodes and a rigid
 "rim" node of the tyre (mass, stiffness and damping matrices, sparse); that rim node (nearly massless) is
 locked to the model's rim by an ``ObjectJointGeneric`` whose reaction is the force of the tyre on the rim
-(one sensor: the channels; after a static solve Exudyn reports it with the opposite sign, ``STATIC_SIGN``).  Each contact is an ``ObjectConnectorCartesianSpringDamper`` from the ground to a belt
-node with a symbolic spring-force function (road tables as balanced ``IfThenElse`` trees).
+(one sensor: the channels; after a static solve Exudyn reports it with the opposite sign, ``STATIC_SIGN``).
+Each contact is an ``ObjectConnectorCartesianSpringDamper`` from the ground to a belt node with a symbolic
+spring-force function (road tables as balanced ``IfThenElse`` trees).
 
 Free ring on its foundation (rim fixed, no contact): with w = W cos n theta, v = V sin n theta the
 continuum limit of the belt has the frequencies omega of
@@ -62,7 +63,8 @@ from mbs.tyres.exudyn_tyre import CONTACT_MODES, Tyre
 from mbs.tyres.flexible_ring_data import MIN_NODE_COUNT
 
 BAR_PA = 1.0e5
-CONTACT_HALF_ANGLE_DEG = 90.0   # tread contacts on the lower half of the ring (obstacles below the centre)
+CONTACT_HALF_ANGLE_DEG = 60.0   # tread contacts within 60 deg of the bottom: obstacles up to R0 (1 - cos 60) =
+                                # 0.42 m (rear) high are met; 27 % cheaper than the whole lower half
 RIM_MASS_SHARE = 1.0e-6         # the tyre's own rim node, locked to the model's rim: (nearly) massless
 _FAR_M = 1.0e4
 
@@ -615,18 +617,20 @@ class FlexibleRingTyre(Tyre):
     def build(self, mbs, wheel_marker: int, road, *, side: str = "left", x_range=None, up_axis: int = 2,
               contact: str = "time", x_start_m: float | None = None, speed_m_s: float = 0.0,
               end_time_s: float | None = None, ground_marker: int | None = None, name: str | None = None,
-              profile: BlockRoad | None = None, travel=None) -> FlexibleRingHandle:
+              profile: BlockRoad | None = None, travel=None, gravity_m_s2: float = 0.0) -> FlexibleRingHandle:
         """Add the ring between the model's rim and the road.
 
         wheel_marker  a marker at the wheel centre on a RIGID body or rigid node (MarkerBodyRigid,
                       MarkerBodyPosition, MarkerNodeRigid): the sidewall acts in that body's frame
+        gravity_m_s2  weight of the belt nodes (downwards along ``up_axis``); 0: the model carries the belt's
+                      weight elsewhere (e.g. in its wheel mass)
         other arguments as :meth:`mbs.tyres.EnvelopedRadialTyre.build`; ``travel`` is not supported.
         Channels: ``<name>_force_N`` (up) and ``<name>_longitudinal_force_N``: the force of the tyre on the
         rim (the lock's reaction), which includes the belt's inertia.
         """
         import exudyn as exu
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
-        from exudyn.itemInterface import (MarkerBodyRigid, MarkerNodePosition, MarkerNodeRigid, NodePoint,
+        from exudyn.itemInterface import (LoadForceVector, MarkerNodePosition, MarkerNodeRigid, NodePoint,
                                           NodePoint2D, NodePointGround, NodeRigidBody2D, NodeRigidBodyRxyz,
                                           ObjectConnectorCartesianSpringDamper, ObjectGenericODE2,
                                           ObjectJointGeneric, SensorObject)
@@ -636,7 +640,8 @@ class FlexibleRingTyre(Tyre):
         if up_axis not in (1, 2):
             raise InputError(f"tyre {self.name!r}: up_axis must be 1 (planar, y up) or 2 (3-D, z up), got {up_axis!r}")
         if travel is not None:
-            raise InputError(f"tyre {self.name!r}: the flexible ring takes a constant speed (speed_m_s), not a travel table")
+            raise InputError(f"tyre {self.name!r}: the flexible ring takes a constant speed (speed_m_s), "
+                             "not a travel table")
         name = name or self.name
         rp = self.ring
         OV, CT = exu.OutputVariableType, exu.ConfigurationType
@@ -678,6 +683,12 @@ class FlexibleRingTyre(Tyre):
             mats.append(mc)
         ring = mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nR] + nodes, massMatrix=mats[0], stiffnessMatrix=mats[1],
                                                dampingMatrix=mats[2], forceVector=[0.0] * sysm.M.shape[0]))
+        if gravity_m_s2:
+            w = [0.0, 0.0, 0.0]
+            w[up_axis] = -rp.node_mass_kg * float(gravity_m_s2)
+            for nd in nodes:
+                mbs.AddLoad(LoadForceVector(markerNumber=mbs.AddMarker(MarkerNodePosition(nodeNumber=nd)),
+                                            loadVector=w))
         if ground_marker is None:
             g = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
             ground_marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=g))
