@@ -9,7 +9,14 @@ h = 1 ms, Newton relative tolerance 1e-6 (the tractor's), one thread.
 Prints JSON: per road and tyre the build / static / integration seconds, the real-time factor
 (simulated time / integration time) and the peak vertical tyre force.
 
-    python bench/flexible_ring.py [--end 2] [--step 1e-3] [--nodes 48]
+    python bench/flexible_ring.py [--end 2] [--step 1e-3] [--nodes 48] [--tractor]
+
+``--tractor`` adds the whole tractor on the paper's bump track (``mbs.models.get("tractor")``, its own
+solver settings and duration) with its enveloped tyres and with flexible rings.  The tractor has no
+flexible-ring option yet: for this cost estimate its tyre factory (``mbs.models.tractor.tyres._tyre``)
+is REPLACED AT RUN TIME in this process only (no file is changed).  In that patched run the belt masses
+come on top of the wheel masses and carry no weight (the rim force is the whole tyre load); the integration
+the tractor needs is listed in docs/tyres.md.
 
 The enveloped tyre's build time includes its effective road profile the first time (then cached on disk).
 """
@@ -92,11 +99,41 @@ def run(name, tyre, road, speed, end, step, x_start, flexible):
             "min_force_N": round(float(Fz.min()), 1)}
 
 
+def tractor_runs():
+    """The tractor's bump-track ride with its enveloped tyres and with flexible rings (patched factory)."""
+    import mbs.models.tractor.tyres as template
+    from mbs import models
+
+    original = template._tyre
+
+    def flexible(model, path, pressure_bar, damping_factor, axle):
+        return FlexibleRingTyre(path, pressure_bar, name=f"{axle} tyre")
+
+    out = []
+    try:
+        for name, factory in (("enveloped", original), ("flexible ring (patched template)", flexible)):
+            template._tyre = factory
+            t0 = time.perf_counter()
+            r = models.get("tractor").ride("bump-track")
+            wall = time.perf_counter() - t0
+            ch = r.channels
+            out.append({"tyre": name, "road": "bump track (tractor)", "simulated_s": round(float(r.time_s[-1]), 3),
+                        "integration_s": round(r.wall_time_s, 2), "wall_s": round(wall, 2),
+                        "real_time_factor": round(float(r.time_s[-1]) / r.wall_time_s, 2),
+                        "seat_az_peak_m_s2": round(float(np.max(np.abs(ch["seat_az_m_s2"]))), 2),
+                        "rear_left_force_min_max_N": [round(float(np.min(ch["tyre_rear_left_force_N"])), 1),
+                                                      round(float(np.max(ch["tyre_rear_left_force_N"])), 1)]})
+    finally:
+        template._tyre = original
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--end", type=float, default=None, help="at most this simulated time per run, s")
     ap.add_argument("--step", type=float, default=1e-3, help="time step, s")
     ap.add_argument("--nodes", type=int, default=None, help="belt nodes (default: the tyre file's)")
+    ap.add_argument("--tractor", action="store_true", help="also the tractor on the bump track (about 2 min)")
     a = ap.parse_args(argv)
     env = EnvelopedRadialTyre(TYRE)
     ring = FlexibleRingTyre(TYRE, node_count=a.nodes)
@@ -112,6 +149,8 @@ def main(argv=None):
             r["road"] = label
             r["simulated_s"] = end
             out["runs"].append(r)
+    if a.tractor:
+        out["runs"].extend(tractor_runs())
     print(json.dumps(out, indent=1))
 
 

@@ -19,8 +19,11 @@ under it or the wheel moves along it):
   circumference (a tread block ds0 = 2 pi R0 / N long); normal force k_tr ds0 d + c_tr d' (faded in over
   ``tread_ramp_deflection_m``), zero and lift-off for d <= 0, directed along the averaged road's normal;
   tangential force the slip damping of the brush model's small-slip limit, F = -F_n mu tanh(C_k v /
-  (mu F_n V)) with C_k = (slip stiffness per load) F_n, v the node's longitudinal velocity relative to the
-  rim, V the rolling speed (at least ``minimum_slip_speed_m_s``), saturating at mu F_n.
+  (mu F_n V)) with C_k = (slip stiffness per load) F_n, V the rolling speed (at least
+  ``minimum_slip_speed_m_s``), saturating at mu F_n; v the node's longitudinal slip velocity: the wheel has
+  no spin coordinate, its spin is held at the rolling speed, so v is the node's own longitudinal velocity
+  (contact='time') or that minus V (contact='position'), the rim's fore-aft vibration included (as for a
+  wheel on a stiff drive-line).
 
 The belt and the sidewall are LINEAR (small displacements of the belt about its circle and small
 rotations of the rim): the wheel does not spin, and ride deflections are small against R; the sidewall is
