@@ -22,6 +22,8 @@
   mbs/tyres/contact.py: the centre heights within 10 % of the step height, the longitudinal force
   averaged over one tread block within 2 % of the load (two different models: the ring spreads the step
   by membrane tension and bending; 10 % / 2 % bound that difference, they are not an accuracy).
+- Planar (up_axis=1) and 3-D (up_axis=2) rings give the same rim forces over a cleat within 1e-6 of the
+  load (seen 4e-14: the lateral coordinates are decoupled).
 - Bad input: a missing table or key, a zero or negative stiffness, too few nodes: one-line InputError
   naming the file and the key.
 """
@@ -316,3 +318,23 @@ def test_bad_input(tmp_path):
     _one_line_error(p, "flexible_ring.node_count", "24")
     p.write_text(text.replace("belt_radius_m = { value = 0.82", "belt_radius_m = { value = 0.9"))
     _one_line_error(p, "flexible_ring.belt_radius_m")
+
+
+def test_planar_and_3d_rings_give_the_same_cleat_response():
+    """The in-plane dynamics do not depend on the model's dimension (the lateral coordinate is decoupled)."""
+    tyre = FlexibleRingTyre(FRONT)
+    W = tyre.properties.reference_load_N
+    zc = tyre.radius_m - tyre.static_deflection(W)
+    V, T, h = 10 / 3.6, 0.5, 1e-3
+    out = []
+    for up_axis in (2, 1):
+        SC, mbs, hd = held_rim_rig(tyre, _cleat(0.5, 0.03, 0.05), centre_height_m=zc, speed_m_s=V,
+                                   x_start_m=-0.3, end_time_s=T, up_axis=up_axis)
+        mbs.Assemble()
+        s = solver.settings(h, T, relative_tolerance=1e-10)
+        solver.solve_static(mbs, s)
+        solver.solve_dynamic(mbs, s)
+        d = np.asarray(mbs.GetSensorStoredData(hd.sensor))
+        out.append(np.column_stack([c.scale * d[:, 1 + c.component] for c in hd.channels]))
+    assert np.ptp(out[0][:, 0]) > 0.05 * W          # the cleat was felt
+    assert np.max(np.abs(out[0] - out[1])) < 1e-6 * W
