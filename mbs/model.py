@@ -37,6 +37,8 @@ class Channel:
     component: int            # column of the sensor output (after the time column)
     scale: float = 1.0
     relative_to_static: bool = False   # displacements are reported from static equilibrium
+    static_scale: float = 1.0          # extra factor on the value read right after a static solve (a joint
+                                       # reaction, which Exudyn 1.13 reports there with the opposite sign)
 
 
 @dataclass
@@ -74,6 +76,8 @@ class System:
     # modal analysis finds that many near-zero over-damped roots, which are then not an error
     drift_motions: int = 0
     rolling_speed_km_h: float | None = None      # tyres whose law depends on the speed are rolling at it
+    # mass the object scan of the static summary cannot see (the flexible ring's belt in one GenericODE2)
+    unlisted_mass_kg: float = 0.0
 
     def equilibrium(self, settings) -> None:
         """The static equilibrium (the initial state of every later analysis), then the ``after_static``
@@ -106,7 +110,7 @@ class System:
         vals = {}
         for ch in self.channels:
             v = np.atleast_1d(self.mbs.GetSensorValues(ch.sensor))
-            vals[ch.name] = float(ch.scale * v[ch.component])
+            vals[ch.name] = float(ch.static_scale * ch.scale * v[ch.component])
         return vals
 
     def release(self) -> None:

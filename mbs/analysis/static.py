@@ -21,7 +21,9 @@ def static(model, settings) -> dict:
     values = model.read_static()
     model.static_values = values
     tyres = {k.removeprefix("tyre_").removesuffix("_force_N"): v for k, v in values.items()
-             if k.startswith("tyre_") and k.endswith("_force_N") or k.endswith("_tyre_force_N")}
-    return {"model": model.name, "total_weight_N": total_mass_kg(model.mbs) * G, "tyre_loads_N": tyres,
+             if (k.startswith("tyre_") and k.endswith("_force_N") or k.endswith("_tyre_force_N"))
+             and "_longitudinal" not in k}    # the vertical loads only
+    mass = total_mass_kg(model.mbs) + model.unlisted_mass_kg
+    return {"model": model.name, "total_weight_N": mass * G, "tyre_loads_N": tyres,
             "tyre_load_sum_N": sum(tyres.values()),
             "displacements_m": {k: v for k, v in values.items() if k.endswith("_z_m")}}

@@ -11,9 +11,12 @@ from mbs.tyres.vertical import VerticalCharacteristic
 from mbs.tyres.contact import (EffectiveProfile, RadialSpringReference, effective_profile,
                                point_follower_profile)
 from mbs.tyres.exudyn_tyre import EnvelopedRadialTyre, PointFollowerTyre, Tyre, TyreHandle
+from mbs.tyres.flexible_ring import FlexibleRingHandle, FlexibleRingTyre, RingParameters, ring_frequencies_hz
+from mbs.tyres.rigid_ring import RigidRingTyre
 
 __all__ = [
-    "CurveFamily", "EffectiveProfile", "EnvelopedRadialTyre", "PointFollowerTyre", "RadialSpringReference",
+    "CurveFamily", "EffectiveProfile", "EnvelopedRadialTyre", "FlexibleRingHandle", "FlexibleRingTyre",
+    "PointFollowerTyre", "RadialSpringReference", "RigidRingTyre", "RingParameters", "ring_frequencies_hz",
     "Tyre", "TyreHandle", "TyreProperties", "VerticalCharacteristic", "builtin_tyres", "effective_profile",
     "generate_family", "load_tyre", "point_follower_profile", "read_curve_family",
 ]

@@ -709,8 +709,8 @@ class FlexibleRingTyre(Tyre):
             keep.append(fn)
             contacts.append(int(co))
         sensor = mbs.AddSensor(SensorObject(objectNumber=joint, outputVariableType=OV.ForceLocal, storeInternal=True))
-        channels = [Channel(f"{name}_force_N", sensor, up_axis, scale=_JOINT_SIGN),
-                    Channel(f"{name}_longitudinal_force_N", sensor, 0, scale=_JOINT_SIGN)]
+        channels = [Channel(f"{name}_force_N", sensor, up_axis, scale=_JOINT_SIGN, static_scale=STATIC_SIGN),
+                    Channel(f"{name}_longitudinal_force_N", sensor, 0, scale=_JOINT_SIGN, static_scale=STATIC_SIGN)]
         return FlexibleRingHandle(name, self, int(ring), int(joint), int(ground_marker), int(wheel_marker),
                                   int(sensor), channels, [int(n) for n in nodes], int(nR), contacts, cidx,
                                   profile, up_axis, contact, x0, V, x_ref, sysm, keepalive=keep)

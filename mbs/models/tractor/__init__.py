@@ -123,7 +123,8 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
                   after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)],
                   drift_motions=3 if any(getattr(h, "after_static", None) for h in handles.values()) else 0,
                   rolling_speed_km_h=(kin["speed_m_s"] * 3.6 if any(getattr(h, "ring", None) for h in handles.values())
-                                      and rolling and speed_profile is None else None))
+                                      and rolling and speed_profile is None else None),
+                  unlisted_mass_kg=sum(h.tyre.ring.belt_mass_kg for h in handles.values() if hasattr(h, "belt_nodes")))
 
 
 def _sensors(asm, p):

@@ -10,7 +10,7 @@ SCHEMA = {
     "body.structure": P.choice("rigid", "flexible", "rigid-twin"), "body.flexible_properties": P.FILE_WHEN_USED,
     "rear_wheel.mass_kg": _POS, "rear_wheel.track_m": _POS,
     "front_wheel.mass_kg": _POS, "front_wheel.track_m": _POS,
-    "tyre.model": P.choice("enveloped", "point-follower", "rigid-ring"),
+    "tyre.model": P.choice("enveloped", "point-follower", "rigid-ring", "flexible-ring"),
     "tyre.front_properties": _F, "tyre.rear_properties": _F,
     "tyre.front_pressure_bar": _POS, "tyre.rear_pressure_bar": _POS, "tyre.damping_factor": _NN,
     "tyre.lateral_stiffness_ratio": _POS, "tyre.longitudinal_stiffness_ratio": _POS,

@@ -24,9 +24,12 @@ from exudyn.itemInterface import ObjectConnectorCartesianSpringDamper
 from mbs.errors import InputError
 from mbs.roads.base import Road, check_side
 from mbs.tyres import EnvelopedRadialTyre, PointFollowerTyre
+from mbs.constants import GRAVITY_M_S2
+from mbs.tyres.flexible_ring import FlexibleRingTyre
 from mbs.tyres.rigid_ring import RigidRingTyre
 
-TYRE_CLASSES = {"enveloped": EnvelopedRadialTyre, "point-follower": PointFollowerTyre, "rigid-ring": RigidRingTyre}
+TYRE_CLASSES = {"enveloped": EnvelopedRadialTyre, "point-follower": PointFollowerTyre, "rigid-ring": RigidRingTyre,
+                "flexible-ring": FlexibleRingTyre}
 
 WHEELS = ("front left", "front right", "rear left", "rear right")
 LEVEL_ROAD_M = 50.0   # level ground for statics, modes and free decays (x_range -10..10 m inside it)
@@ -56,7 +59,7 @@ def width_m(p, axle: str) -> float:
 def rim_mass_kg(p, axle: str) -> float:
     """The wheel's mass on the rim body: all of it, or less the belt for the rigid-ring tyre."""
     tyre = tyre_model(p, axle)
-    belt = tyre.ring.belt_mass_kg if isinstance(tyre, RigidRingTyre) else 0.0
+    belt = tyre.ring.belt_mass_kg if isinstance(tyre, (RigidRingTyre, FlexibleRingTyre)) else 0.0
     return p[f"{axle}_wheel.mass_kg"] - belt
 
 
@@ -117,6 +120,11 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
         ring = isinstance(tyre, RigidRingTyre)
         if ring:
             h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), load_N=load, **kw)
+        elif isinstance(tyre, FlexibleRingTyre):   # its belt nodes carry their own weight (off the rim's mass)
+            if kin["travel"] is not None:
+                raise InputError("tyre.model = 'flexible-ring' takes a constant speed, not a speed profile")
+            h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), gravity_m_s2=GRAVITY_M_S2,
+                           **{k: v for k, v in kw.items() if k != "travel"})
         else:
             h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), **kw)
         if el.mode == "python":
@@ -142,6 +150,9 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
         spring = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             name=f"tyre contact {wheel}", markerNumbers=[asm.marker("ground", contact), asm.marker(owner, contact)],
             stiffness=[rx * kz, ry * kz, 0.0], damping=[rx * cz, ry * cz, 0.0]))
-        el.add(f"tyre {wheel}", "tyre", h.object_number, spring)
+        if isinstance(tyre, FlexibleRingTyre):   # the node contacts (the belt and sidewall: one GenericODE2)
+            el.add(f"tyre {wheel}", "tyre", *h.contact_objects, spring)
+        else:
+            el.add(f"tyre {wheel}", "tyre", h.object_number, spring)
         asm.points[f"contact {wheel}"] = list(contact)
     return handles
