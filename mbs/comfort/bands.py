@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from mbs.errors import InputError
+from mbs.comfort.dft import largest_prime_factor, power_sum_head
 from mbs.comfort.weighting import check_fs, check_signal, weighting_response
 
 __all__ = [
@@ -96,25 +97,37 @@ def required_duration(f_min, min_cells: int = 4) -> float:
     return min_cells / (c * (_BAND_HALF_WIDTH - 1.0 / _BAND_HALF_WIDTH))
 
 
-def _welch_psd(x, fs, nperseg, batch_values=4_000_000):
+def _welch_psd(x, fs, nperseg, batch_values=4_000_000, f_max=None):
     """One-sided PSD (units^2/Hz) by Welch: Hann window, mean removed per segment, segments spread evenly
-    over the whole record with at least 50 % overlap."""
+    over the whole record with at least 50 % overlap. With ``f_max`` only the bins up to one above
+    ``f_max`` are returned (the bands below it need no others).
+
+    The segment length is set by the lowest band and often has a large prime factor (34590 = 30 * 1153 at
+    1 kHz), where numpy's FFT is ten times slower than at a smooth length; then the bins up to ``f_max``
+    come from :func:`mbs.comfort.dft.power_sum_head`, the same sums to round-off."""
     n = x.size
     hop = nperseg // 2
     nseg = 1 if n == nperseg else int(math.ceil((n - nperseg) / hop)) + 1
     starts = np.round(np.linspace(0, n - nperseg, nseg)).astype(np.int64)
     w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nperseg) / nperseg)   # periodic Hann (sums to const at 50 %)
-    acc = np.zeros(nperseg // 2 + 1)
-    per = max(1, batch_values // nperseg)
+    nbins = nperseg // 2 + 1
+    if f_max is not None:
+        nbins = min(nbins, int(math.floor(f_max * nperseg / fs + 0.5)) + 2)
+    zoom = 4 * nbins < nperseg and largest_prime_factor(nperseg) > 13
+    acc = np.zeros(nbins)
+    per = max(2, batch_values // nperseg)
     for i in range(0, nseg, per):
         idx = starts[i:i + per, None] + np.arange(nperseg)[None, :]
         seg = x[idx]
         seg = seg - seg.mean(axis=1, keepdims=True)
-        X = np.fft.rfft(seg * w, axis=1)
-        acc += np.sum(X.real**2 + X.imag**2, axis=0)
+        if zoom:
+            acc += power_sum_head(seg * w, nbins)
+        else:
+            X = np.fft.rfft(seg * w, axis=1)[:, :nbins]
+            acc += np.sum(X.real**2 + X.imag**2, axis=0)
     psd = acc / (nseg * fs * np.sum(w * w))
     psd[1:] *= 2.0
-    if nperseg % 2 == 0:
+    if nperseg % 2 == 0 and nbins == nperseg // 2 + 1:
         psd[-1] /= 2.0
     return psd, fs / nperseg, nseg
 
@@ -151,7 +164,7 @@ def band_spectrum(signal, fs_hz, f_min=0.5, f_max=80.0, *, min_cells: int = 4, l
             f"{b['nominal_hz'][0]:g} Hz one-third-octave band ({b['width_hz'][0]:.4g} Hz wide): "
             f"{min_cells} frequency bins in it need a resolution of {df_need:.4g} Hz, i.e. at least "
             f"{nperseg / fs:.4g} s of record ({nperseg} samples); record longer or raise f_min")
-    psd, df, nseg = _welch_psd(x, fs, nperseg)
+    psd, df, nseg = _welch_psd(x, fs, nperseg, f_max=float(b["upper_hz"][-1]))
     ms = np.maximum(_band_power(psd, df, b["lower_hz"], b["upper_hz"]), 0.0)
     rms = np.sqrt(ms)
     out = dict(b)

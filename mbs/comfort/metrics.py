@@ -25,7 +25,6 @@ import math
 import warnings
 
 import numpy as np
-from scipy import signal as _sig
 
 from mbs.errors import InputError
 from mbs.comfort.weighting import apply_weighting, check_fs, check_signal, canonical_name
@@ -116,8 +115,9 @@ def running_rms(aw, fs_hz, tau_s: float = 1.0, method: str = "linear", *, label:
         ms = np.maximum(ms, 0.0)
         t = (np.arange(ms.size) + m - 1) / fs
     elif method == "exponential":
+        from scipy.signal import lfilter    # here only: scipy.signal takes 0.7 s to import
         alpha = math.exp(-1.0 / (float(tau_s) * fs))
-        ms = _sig.lfilter([1.0 - alpha], [1.0, -alpha], sq)
+        ms = lfilter([1.0 - alpha], [1.0, -alpha], sq)
         t = np.arange(x.size) / fs
     else:
         raise InputError(f"running r.m.s. method {method!r}; expected 'linear' or 'exponential'")

@@ -12,12 +12,11 @@ A factor whose frequencies the standard leaves blank is 1 (no Ht for Wj, no Hs f
 
 Digital filter (:func:`apply_weighting`). A bilinear transform at the data rate is far off near the top of
 the band (87 % at 80 Hz for fs = 200 Hz without prewarping), and no prewarping rescues the 100 Hz low-pass
-when it sits at the Nyquist frequency. So the signal is filtered at an internal rate ``L * fs`` that is at
+when it sits at the Nyquist frequency. So the weighting is defined at an internal rate ``L * fs`` that is at
 least 40 times the highest corner frequency of the weighting (4 kHz for all but Wf), with ``L`` an integer:
 
-1. upsample by ``L`` (polyphase, :func:`scipy.signal.resample_poly`) with a zero-phase Kaiser FIR whose
-   pass band is flat to 1e-4 up to 0.82 * fs/2 and which stops (-80 dB) at fs/2, so that no image
-   survives;
+1. upsample by ``L`` with a zero-phase Kaiser FIR (polyphase interpolation) whose pass band is flat to
+   1e-4 up to 0.82 * fs/2 and which stops (-80 dB) at fs/2, so that no image survives;
 2. filter with second-order sections obtained by the bilinear transform of each analog factor, with every
    pole and zero frequency prewarped (``w -> 2 fs tan(w / 2 fs)``, Q kept): each resonance lands at its
    analog frequency;
@@ -27,6 +26,17 @@ least 40 times the highest corner frequency of the weighting (4 kHz for all but 
 Because the FIR is linear-phase and centred, the only phase is that of the weighting itself. The chain is
 accurate (see docs/comfort.md for the measured table) from 0.5 Hz to 0.8 * fs/2; content above 0.82 * fs/2
 is attenuated by the FIR and above fs/2 removed (sample at fs >= 200 Hz to weight up to 80 Hz).
+
+How it is computed. The three steps together are a linear time-invariant filter at the data rate: the
+output is the input convolved with the chain's impulse response taken at every ``L``-th internal sample.
+That response is computed once per (weighting, fs) from the chain's exact frequency response (FIR times
+sections, the sections evaluated in a form without cancellation near z = 1) on a grid long enough that the
+response has decayed below 1e-18 of its peak (its slowest pole), and the convolution is done by FFT (overlap-add). This is
+the same filter as running the three steps sample by sample, without the L-times longer internal signal:
+against a 64-bit-mantissa evaluation of the three steps it is within 1e-14 of the peak output, where the
+recursive evaluation (scipy.signal's resample_poly and sosfilt, this module's method before) was within
+2e-12 to 1e-11; the two agree to that (tests/test_comfort_speed.py). It needs numpy only, which keeps scipy.signal (0.7 s to
+import) off the command line's path.
 
 The signal is taken to be zero before its first sample (the filter starts from rest, as an instrument
 switched on at t = 0 would), so the 0.4 Hz high-pass shows a start transient for a few seconds: its
@@ -39,8 +49,8 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy import signal as _sig
 
+from mbs.comfort.dft import convolve, fast_length
 from mbs.errors import InputError
 
 __all__ = [
@@ -265,12 +275,66 @@ def upsampling_factor(name, fs_hz) -> int:
 @lru_cache(maxsize=32)
 def _resampling_fir(L: int) -> np.ndarray:
     """Zero-phase Kaiser low-pass at the high rate ``L fs``: cutoff midway between 0.82 and 1.0 of the data
-    Nyquist frequency, 80 dB stop band, odd length (centred). DC gain 1 (resample_poly multiplies by L)."""
+    Nyquist frequency, 80 dB stop band, odd length (centred). DC gain 1 (the interpolation multiplies by L).
+
+    Kaiser's design formulas (Oppenheim and Schafer, as scipy.signal.kaiserord / firwin apply them): beta
+    = 0.1102 (A - 8.7) for A > 50 dB, taps = ceil((A - 7.95) / (2.285 pi width) + 1), windowed sinc scaled to
+    unit sum."""
     width = (_FIR_STOP - _FIR_PASS) / L            # relative to the high-rate Nyquist frequency
-    numtaps, beta = _sig.kaiserord(_FIR_ATTEN_DB, width)
-    numtaps |= 1
+    beta = 0.1102 * (_FIR_ATTEN_DB - 8.7)
+    numtaps = int(math.ceil((_FIR_ATTEN_DB - 7.95) / 2.285 / (math.pi * width) + 1)) | 1
     cutoff = 0.5 * (_FIR_STOP + _FIR_PASS) / L
-    return _sig.firwin(numtaps, cutoff, window=("kaiser", beta))
+    m = np.arange(numtaps) - 0.5 * (numtaps - 1)
+    h = cutoff * np.sinc(cutoff * m) * np.kaiser(numtaps, beta)
+    h = h / np.sum(h)
+    h.flags.writeable = False
+    return h
+
+
+def _sos_response(sos, w) -> np.ndarray:
+    """Frequency response of second-order sections at ``w`` (rad/sample, 0..pi).
+
+    Each polynomial c0 + c1 z^-1 + c2 z^-2 is evaluated in powers of ``u = z^-1 - 1`` (``u`` from half angles)
+    with the coefficients c0 + c1 + c2 and c1 + 2 c2 summed exactly: near z = 1, where the low-frequency
+    poles and zeros sit, the plain form loses 6-7 digits to cancellation (1 - 2 + 1 ~ 1e-7)."""
+    w = np.asarray(w, dtype=np.float64)
+    u = -2.0 * np.sin(0.5 * w) ** 2 - 1j * np.sin(w)
+    h = np.ones(w.shape, dtype=np.complex128)
+    for b0, b1, b2, a0, a1, a2 in np.asarray(sos, dtype=np.float64):
+        num = math.fsum((b0, b1, b2)) + u * (math.fsum((b1, 2.0 * b2)) + u * b2)
+        den = math.fsum((a0, a1, a2)) + u * (math.fsum((a1, 2.0 * a2)) + u * a2)
+        h *= num / den
+    return h
+
+
+_DECAY = 1e-18     # the impulse response is kept until it has decayed below this fraction of its peak
+
+
+@lru_cache(maxsize=32)
+def _chain(key: str, fs: float):
+    """The chain's impulse response at the data rate and its timing: ``(a, lead, L, half)``.
+
+    ``a[i]`` is the output ``i - lead`` data samples after a unit input sample (``lead`` samples of look-ahead
+    from the centred FIR); ``half`` is the FIR's half length at the internal rate (0 when ``L = 1``)."""
+    L = upsampling_factor(key, fs)
+    sos = weighting_sos(key, fs * L)
+    h = _resampling_fir(L) if L > 1 else np.ones(1)
+    half = len(h) // 2
+    rho = max(float(np.max(np.abs(np.roots(s[3:])))) for s in sos)   # slowest pole radius (< 1: stable)
+    # rho^n reaches _DECAY after n0 samples; the margin covers the slow growth (n rho^n) of close poles
+    n = int(math.ceil(1.25 * math.log(_DECAY) / math.log(rho))) + len(h)
+    while True:
+        M = fast_length(n)
+        C = np.fft.rfft(L * h, M) * _sos_response(sos, 2.0 * np.pi * np.arange(M // 2 + 1) / M)
+        c = np.fft.irfft(C, M)
+        # the grid wraps whatever lies beyond M onto the start: the end must have decayed (the FFT's own
+        # round-off sits near 1e-17 of the peak, so test well above it)
+        if np.max(np.abs(c[-(M // 8):])) <= 1e-14 * np.max(np.abs(c)):
+            break
+        n = 2 * M
+    a = c[half % L::L]
+    a.flags.writeable = False
+    return a, half // L, L, half
 
 
 def apply_weighting(signal, fs_hz, name="Wk", *, label: str = "signal") -> np.ndarray:
@@ -283,27 +347,17 @@ def apply_weighting(signal, fs_hz, name="Wk", *, label: str = "signal") -> np.nd
     fs = check_fs(fs_hz, label=label)
     x = check_signal(signal, label=label, min_samples=1)
     key = canonical_name(name)
-    L = upsampling_factor(key, fs)
-    sos = weighting_sos(key, fs * L)
+    a, lead, L, half = _chain(key, fs)
     if L == 1:
-        return _sig.sosfilt(sos, x)
-    h = _resampling_fir(L)
-    # The interpolating FIR reaches (len(h)//2)/L input samples into the future: pad so that its edge
-    # effects stay outside the kept samples. Before the start: zeros (the filter starts from rest); after the
-    # end: an odd (point-symmetric) continuation, as filtfilt does. What the continuation gets wrong near
-    # fs/2 shows in the last ~(len(h)//2)/L samples (docs/comfort.md).
-    half = len(h) // 2
-    npre = int(math.ceil(half / L)) + 2
-    npost = npre
+        return convolve(x, a, 0, x.size)
+    # The interpolating FIR reaches ``lead`` input samples into the future: after the end the record is
+    # continued point-symmetrically, as filtfilt does. What the continuation gets wrong near fs/2 shows in
+    # the last ~``lead`` samples (docs/comfort.md). Before the start: zeros (the filter starts from rest).
+    npost = int(math.ceil(half / L)) + 2
     n = x.size
     post_idx = np.clip(n - 2 - np.arange(npost), 0, n - 1)
-    post = 2.0 * x[-1] - x[post_idx]
-    xe = np.concatenate([np.zeros(npre), x, post])
-    up = _sig.resample_poly(xe, L, 1, window=h)
-    y = _sig.sosfilt(sos, up)
-    # The interpolated signal is band-limited below fs/2 (80 dB stop band) and the weighting, being linear
-    # and time-invariant, adds no frequencies: taking every L-th sample aliases nothing, no second FIR.
-    return y[npre * L:(npre + n) * L:L]
+    xe = np.concatenate([x, 2.0 * x[-1] - x[post_idx]])
+    return convolve(xe, a, lead, n)
 
 
 def implemented_response(name, fs_hz, f_hz):
@@ -318,12 +372,12 @@ def implemented_response(name, fs_hz, f_hz):
     key = canonical_name(name)
     L = upsampling_factor(key, fs)
     fi = fs * L
-    _, hd = _sig.sosfreqz(weighting_sos(key, fi), worN=np.atleast_1d(f).ravel(), fs=fi)
+    w = 2.0 * np.pi * np.atleast_1d(f).ravel() / fi
+    hd = _sos_response(weighting_sos(key, fi), w)
     if L > 1:
         h = _resampling_fir(L)
-        _, hf = _sig.freqz(h, worN=np.atleast_1d(f).ravel(), fs=fi)
-        # remove the linear phase of the (centred, hence zero-phase) FIR
-        hf = hf * np.exp(2j * np.pi * np.atleast_1d(f).ravel() / fi * (len(h) // 2))
-        hd = hd * hf.real
+        # the centred FIR's response without its linear phase (real: symmetric taps)
+        m = np.arange(len(h)) - len(h) // 2
+        hd = hd * (np.cos(np.outer(w, m)) @ h)
     hd = hd.reshape(f.shape)
     return hd if hd.ndim else complex(hd)
