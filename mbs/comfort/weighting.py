@@ -323,15 +323,17 @@ def _chain(key: str, fs: float):
     rho = max(float(np.max(np.abs(np.roots(s[3:])))) for s in sos)   # slowest pole radius (< 1: stable)
     # rho^n reaches _DECAY after n0 samples; the margin covers the slow growth (n rho^n) of close poles
     n = int(math.ceil(1.25 * math.log(_DECAY) / math.log(rho))) + len(h)
-    while True:
+    for _ in range(4):
         M = fast_length(n)
         C = np.fft.rfft(L * h, M) * _sos_response(sos, 2.0 * np.pi * np.arange(M // 2 + 1) / M)
         c = np.fft.irfft(C, M)
         # the grid wraps whatever lies beyond M onto the start: the end must have decayed (the FFT's own
-        # round-off sits near 1e-17 of the peak, so test well above it)
+        # round-off sits near 1e-16 of the peak, so test well above it)
         if np.max(np.abs(c[-(M // 8):])) <= 1e-14 * np.max(np.abs(c)):
             break
         n = 2 * M
+    else:   # a defect, not an input problem: the sections are stable by construction
+        raise RuntimeError(f"weighting {key} at {fs} Hz: the impulse response has not decayed in {M} samples")
     a = c[half % L::L]
     a.flags.writeable = False
     return a, half // L, L, half
