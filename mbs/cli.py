@@ -90,13 +90,26 @@ def _positive_option(name: str, value, unit: str) -> None:
         raise InputError(f"{name} {value:g}: expected a finite value > 0 {unit}")
 
 
+def _print_progress(simulated_s: float, end_s: float, wall_s: float) -> None:
+    """One line on stderr while a ride solves: simulated time, real-time factor, time left."""
+    rate = simulated_s / wall_s if wall_s > 0 else 0.0
+    left = f", about {(end_s - simulated_s) / rate:.0f} s left" if rate > 0 else ""
+    print(f"mbs ride: {simulated_s:.1f} of {end_s:g} s simulated, {rate:.2g} x real time{left}",
+          file=sys.stderr, flush=True)
+
+
 def cmd_ride(args) -> int:
-    from mbs import runs
+    from mbs import runs, solver
     _positive_option("--speed", args.speed, "km/h")
     _positive_option("--duration", args.duration, "s")
     output.check_directory(args.out, runs.RIDE_FILES)
-    res, p, rd = runs.ride(args.model, args.road, args.speed, args.duration, parse_set_options(args.set),
-                           args.params, speed_profile=args.speed_profile, variant=args.variant)
+    show = sys.stderr.isatty() if args.progress is None else args.progress
+    if show:
+        print(f"mbs ride: building {args.model} on {args.road} (static equilibrium, then the time response)",
+              file=sys.stderr, flush=True)
+    with solver.reporting_progress(_print_progress if show else None, every_s=args.progress_every):
+        res, p, rd = runs.ride(args.model, args.road, args.speed, args.duration, parse_set_options(args.set),
+                               args.params, speed_profile=args.speed_profile, variant=args.variant)
     runs.write_ride(args.out, res, p, rd, args.road)
     s = res.summary
     out = {"out": str(args.out), "duration_s": s["duration_s"], "real_time_factor": s["real_time_factor"],
@@ -258,6 +271,10 @@ def parser() -> argparse.ArgumentParser:
     sp.add_argument("--speed-profile", metavar="FILE", help="CSV with time_s and speed_km_h (tractor)")
     sp.add_argument("--out", required=True, metavar="DIR")
     sp.add_argument("--json", action="store_true")
+    sp.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                    help="a line on stderr every few seconds while solving: simulated time, real-time factor, "
+                         "time left (default: on when stderr is a terminal)")
+    sp.add_argument("--progress-every", type=float, default=3.0, metavar="S", help=argparse.SUPPRESS)
     sp.set_defaults(func=cmd_ride)
 
     sp = sub.add_parser("road", help="generate a road profile CSV")

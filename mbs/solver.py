@@ -8,13 +8,16 @@ One place for the solver details that were found by trying (../shared/EXUDYN-NOT
 - modified Newton with a relative tolerance from the parameter file; generalized-alpha;
 - a failed solve raises :class:`mbs.errors.SolverError` with the time reached, and Exudyn's own banner is
   kept off the console (it would break ``--json`` output); :func:`check_run` refuses, before anything is
-  allocated, a run whose step cannot resolve the frequencies of interest or that would not fit in memory.
+  allocated, a run whose step cannot resolve the frequencies of interest or that would not fit in memory;
+- inside :func:`reporting_progress` a time integration reports how far it is every few seconds (a
+  pre-step function that only reads the clock: the results stay the same to the last bit).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import time
 from contextlib import contextmanager
 
 import numpy as np
@@ -130,12 +133,50 @@ def solve_static(mbs, s) -> None:
     sd.SetAECoordinates(sd.GetAECoordinates(configuration=cfg.Current), configuration=cfg.Initial)
 
 
+_progress: dict = {"report": None, "every_s": 3.0}
+
+
+@contextmanager
+def reporting_progress(report, every_s: float = 3.0):
+    """While active, every :func:`solve_dynamic` calls ``report(simulated_s, end_s, wall_s)`` about every
+    ``every_s`` seconds of wall time (``wall_s``: since the solve started); ``report=None`` turns it off.
+
+    The hook is an Exudyn pre-step function that reads the clock and returns: about 2 us a step (under 1 %
+    of a tractor step), nothing in the solution changes (tests/test_ride_progress.py)."""
+    before = dict(_progress)
+    _progress.update(report=report, every_s=float(every_s))
+    try:
+        yield
+    finally:
+        _progress.update(before)
+
+
+def _progress_hook(end_s: float):
+    report, every = _progress["report"], _progress["every_s"]
+    start = time.perf_counter()
+    due = [start + every]
+
+    def pre_step(mbs, t):
+        now = time.perf_counter()
+        if now >= due[0]:
+            due[0] = now + every
+            report(float(t), end_s, now - start)
+        return True
+    return pre_step
+
+
 def solve_dynamic(mbs, s) -> None:
+    hook = _progress["report"] is not None
+    if hook:
+        mbs.SetPreStepUserFunction(_progress_hook(s.timeIntegration.endTime))
     try:
         with _quiet():
             ok = mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     except exu.SolverError:
         ok = False
+    finally:
+        if hook:
+            mbs.SetPreStepUserFunction(0)
     if not ok:
         t = float(mbs.systemData.GetTime())
         raise SolverError(f"time integration did not converge at t = {t:.4g} s of "
