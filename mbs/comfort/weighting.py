@@ -310,7 +310,7 @@ def _sos_response(sos, w) -> np.ndarray:
 _DECAY = 1e-18     # the impulse response is kept until it has decayed below this fraction of its peak
 
 
-@lru_cache(maxsize=32)
+@lru_cache(maxsize=8)
 def _chain(key: str, fs: float):
     """The chain's impulse response at the data rate and its timing: ``(a, lead, L, half)``.
 
