@@ -151,7 +151,8 @@ def reporting_progress(report, every_s: float = 3.0):
         _progress.update(before)
 
 
-def _progress_hook(end_s: float):
+def _progress_hook(end_s: float, inner):
+    """The pre-step function: a report when one is due, then the model's own pre-step function, if any."""
     report, every = _progress["report"], _progress["every_s"]
     start = time.perf_counter()
     due = [start + every]
@@ -161,14 +162,16 @@ def _progress_hook(end_s: float):
         if now >= due[0]:
             due[0] = now + every
             report(float(t), end_s, now - start)
-        return True
+        return True if inner is None else inner(mbs, t)
     return pre_step
 
 
 def solve_dynamic(mbs, s) -> None:
     hook = _progress["report"] is not None
     if hook:
-        mbs.SetPreStepUserFunction(_progress_hook(s.timeIntegration.endTime))
+        own = mbs.GetPreStepUserFunction()        # 0, or {'function': f, 'type': 'Python'}
+        own = own["function"] if isinstance(own, dict) else None
+        mbs.SetPreStepUserFunction(_progress_hook(s.timeIntegration.endTime, own))
     try:
         with _quiet():
             ok = mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
@@ -176,7 +179,7 @@ def solve_dynamic(mbs, s) -> None:
         ok = False
     finally:
         if hook:
-            mbs.SetPreStepUserFunction(0)
+            mbs.SetPreStepUserFunction(0 if own is None else own)
     if not ok:
         t = float(mbs.systemData.GetTime())
         raise SolverError(f"time integration did not converge at t = {t:.4g} s of "

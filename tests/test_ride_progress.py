@@ -49,3 +49,15 @@ def test_cli_progress_lines_only_when_asked_or_on_a_terminal(tmp_path, capsys):
     assert progress and all(pattern.match(ln) for ln in progress), progress
     assert cap.out.lstrip().startswith("{")                     # --json output stays clean on stdout
     assert (tmp_path / "a" / "signals.csv").read_bytes() == (tmp_path / "b" / "signals.csv").read_bytes()
+
+
+def test_a_models_own_pre_step_function_still_runs_and_is_restored():
+    # the free-decay check records its coordinate with a pre-step function of its own
+    m = models.get("wheel-loader-5dof")
+    plain = m.free_decay([0])
+    calls = []
+    with solver.reporting_progress(lambda *a: calls.append(a), every_s=0.0):
+        watched = m.free_decay([0])
+    assert calls                                          # the report ran beside free_decay's own recorder
+    assert watched[0].identified_frequency_hz == plain[0].identified_frequency_hz
+    assert watched[0].identified_damping_ratio == plain[0].identified_damping_ratio
