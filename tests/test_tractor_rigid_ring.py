@@ -120,3 +120,14 @@ def test_the_extra_damping_is_the_rolling_slip():
         assert rest[key] < 1.5 * env[key]
         assert rolling[key] > 3 * rest[key]
     assert models.get("tractor", overrides=RING).modes(f_max_hz=1, rolling=False).rolling_speed_km_h is None
+
+
+def test_flexible_ring_tractor_statics_carry_the_weight_through_rims_and_belts():
+    """tyre.model = flexible-ring: the belts (2 x 105 + 2 x 45 kg, one GenericODE2) are in the weight; the
+    tyre channels are the forces on the rims, so rim loads plus belt weights carry the tractor."""
+    flex = runs.static("tractor", overrides={"tyre.model": "flexible-ring"})
+    env = runs.static("tractor")
+    assert flex["total_weight_N"] == pytest.approx(env["total_weight_N"], rel=1e-12)
+    belts = 2 * (105.0 + 45.0) * G
+    assert flex["tyre_load_sum_N"] + belts == pytest.approx(env["total_weight_N"], rel=1e-6)
+    assert set(flex["tyre_loads_N"]) == {"front_left", "front_right", "rear_left", "rear_right"}
