@@ -50,6 +50,6 @@ def test_the_tractor_static_equilibrium_section_renders_its_table(tmp_path):
     (table,) = tables(tok)
     assert table[0] == ["tyre", "static load [N]", "share of weight [%]"]
     body = {r[0]: r[1:] for r in table[1:]}
-    assert {"front left", "rear right", "sum"} <= set(body) and len(table) == 10
+    assert set(body) == {"front left", "front right", "rear left", "rear right", "sum"}     # vertical loads only
     assert all(not v.startswith("-0") for r in body.values() for v in r)      # no signed zero loads
     assert float(body["sum"][1]) == pytest.approx(100.0)
