@@ -40,6 +40,20 @@ class Channel:
 
 
 @dataclass
+class ComputedChannel:
+    """A channel computed after the run from raw sensor outputs by a numpy function, instead of a sensor
+    of its own: a tyre force from the tyre law's numpy twin and the wheel's state, where a force sensor
+    would evaluate the compiled law once more at every step.
+
+    ``fn(time_s, *outputs)``: ``outputs`` are the ``sensors``' values without the time column, arrays of
+    shape (n, components); returns the n channel values."""
+
+    name: str
+    sensors: tuple[int, ...]
+    fn: Callable[..., np.ndarray]
+
+
+@dataclass
 class System:
     """A built Exudyn system with what the analyses need to know about it.
 
@@ -48,6 +62,7 @@ class System:
     reports; ``flexible``: name -> :class:`mbs.flexible.FlexibleBody`; ``tyres``: name -> tyre handle.
     ``dof_names`` / ``coordinate_index``: models described by named coordinates give the ODE2 index of
     each (the wheel loaders); models described by body motions leave them empty (the tractor).
+    ``computed``: :class:`ComputedChannel` s, read after the sensor channels and before ``derived``.
     """
 
     name: str
@@ -68,6 +83,7 @@ class System:
     flexible: dict = field(default_factory=dict)
     tyres: dict = field(default_factory=dict)
     points: dict = field(default_factory=dict)
+    computed: list[ComputedChannel] = field(default_factory=list)
 
     def read_channels(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Time and every channel from the sensors' stored data after a run."""
@@ -81,6 +97,11 @@ class System:
             if ch.relative_to_static:
                 values = values - self.static_values.get(ch.name, 0.0)
             out[ch.name] = values
+        for cc in self.computed:
+            outputs = [np.asarray(self.mbs.GetSensorStoredData(s))[:, 1:] for s in cc.sensors]
+            if time is None:
+                time = np.asarray(self.mbs.GetSensorStoredData(cc.sensors[0]))[:, 0]
+            out[cc.name] = np.asarray(cc.fn(time, *outputs), float)
         for name, fn in self.derived.items():
             out[name] = fn(out)
         for name, fn in self.inputs.items():
@@ -93,6 +114,10 @@ class System:
         for ch in self.channels:
             v = np.atleast_1d(self.mbs.GetSensorValues(ch.sensor))
             vals[ch.name] = float(ch.scale * v[ch.component])
+        t = np.array([float(self.mbs.systemData.GetTime())])
+        for cc in self.computed:
+            outputs = [np.atleast_2d(np.asarray(self.mbs.GetSensorValues(s), float)) for s in cc.sensors]
+            vals[cc.name] = float(np.asarray(cc.fn(t, *outputs))[0])
         return vals
 
     def release(self) -> None:

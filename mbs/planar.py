@@ -53,3 +53,10 @@ class PitchPlaneVehicle(VehicleModel):
         from mbs import road_input
         return road_input.contact_tables(road, self.x_front0_m(), self.speed_m_s(), self.wheelbase_m(),
                                          self.params["solver.time_step_s"], end_time_s)
+
+    def contact_roads(self, road, end_time_s: float):
+        """(front, rear) :class:`mbs.road_input.ContactRoad`: the same input in the piecewise form the
+        compiled tyres evaluate (exact at every time for a tabulated road, at every step time otherwise)."""
+        from mbs import road_input
+        return road_input.contact_roads(road, self.x_front0_m(), self.speed_m_s(), self.wheelbase_m(),
+                                        self.params["solver.time_step_s"], end_time_s)

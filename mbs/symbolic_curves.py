@@ -47,6 +47,31 @@ def drop_collinear(xs, ys, rtol: float = 1e-12):
     return xs[keep], ys[keep]
 
 
+def segment_tree(x, knots, leaves):
+    """Symbolic ``leaves[i]`` for knots[i - 1] <= x < knots[i] (leaf 0 below knots[0], the last leaf from
+    knots[-1] on): a balanced tree of ``IfThenElse`` on ``x``, one comparison per level.
+
+    ``knots``: the len(leaves) - 1 increasing inner knots. Built level by level (pairs of neighbours), two
+    Python calls per inner knot. (Building is what a long table costs: Exudyn's operators are about three
+    times faster with the plain float on the left, ``knot > x``, than on the right.)"""
+    esym = _esym()
+    nodes = list(leaves)
+    first = list(range(len(nodes)))          # index of each node's first leaf
+    if len(knots) != len(nodes) - 1:
+        raise ValueError(f"segment_tree: {len(leaves)} leaves need {len(leaves) - 1} knots, got {len(knots)}")
+    knots = [float(k) for k in knots]
+    while len(nodes) > 1:
+        paired, starts = [], []
+        for j in range(0, len(nodes) - 1, 2):
+            paired.append(esym.IfThenElse(knots[first[j + 1] - 1] > x, nodes[j], nodes[j + 1]))
+            starts.append(first[j])
+        if len(nodes) % 2:
+            paired.append(nodes[-1])
+            starts.append(first[-1])
+        nodes, first = paired, starts
+    return nodes[0]
+
+
 def piecewise_linear(x, xs, ys, what: str = "table"):
     """Symbolic f(x) interpolating (xs, ys) linearly; beyond the ends the end segments are extended.
 
@@ -54,19 +79,9 @@ def piecewise_linear(x, xs, ys, what: str = "table"):
     stiffness outside its table; callers that want a flat continuation add a flat point themselves.
     """
     xs, ys = drop_collinear(*check_table(xs, ys, what))
-    esym = _esym()
     slopes = np.diff(ys) / np.diff(xs)
-
-    def segment(i):
-        return esym.Real(float(ys[i])) + esym.Real(float(slopes[i])) * (x - esym.Real(float(xs[i])))
-
-    def tree(lo, hi):  # segments lo .. hi-1
-        if hi - lo == 1:
-            return segment(lo)
-        mid = (lo + hi) // 2
-        return esym.IfThenElse(x < esym.Real(float(xs[mid])), tree(lo, mid), tree(mid, hi))
-
-    return tree(0, len(xs) - 1)
+    leaves = [y0 + s * (-x0 + x) for x0, y0, s in zip(xs[:-1].tolist(), ys[:-1].tolist(), slopes.tolist())]
+    return segment_tree(x, xs[1:-1], leaves)
 
 
 def interpolate(x, xs, ys):

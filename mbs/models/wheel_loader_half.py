@@ -45,7 +45,7 @@ from mbs.errors import InputError
 from mbs.force_elements import ElementSet
 from mbs.model import Channel, System
 from mbs.planar import PitchPlaneVehicle, PlanarGround
-from mbs.tyres.point_contact import linear_point_tyre
+from mbs.tyres.point_contact import force_channel, linear_point_tyre
 
 NAME = "wheel-loader-half"
 PARAM_FILE = "wheel_loader_half.toml"
@@ -215,19 +215,22 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
     # axles (rigid, no suspension) and tyres
     keepalive = []
     axles, tyres = {}, {}
+    computed = []   # the tyre forces, from the axles' states after the run (point_contact.force_channel)
     # one road track (a pitch-plane model): the road's left track under both axles, sampled on the solver's
     # time grid so that the input is exact at every step
-    tables = model.contact_tables(road, end_time_s) if road is not None else None
+    contacts = model.contact_roads(road, end_time_s) if road is not None else None
     unilateral = p["tyre_contact.unilateral_factor"] == 1.0
     for i, (side, F_tyre) in enumerate((("front", loads.front_tyre_N), ("rear", loads.rear_tyre_N))):
         n_a, _ = rigid_point_mass(f"{side} axle", p[f"{side}_axle.mass_kg"], x[f"{side}_axle"])
         kt, dt = p[f"{side}_tyre.stiffness_N_per_m"], p[f"{side}_tyre.damping_N_s_per_m"]
         m_a_y = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_a, coordinate=1))
         tyre = linear_point_tyre(mbs, m_ground_y, m_a_y, kt, dt, pre * F_tyre,
-                                 None if tables is None else (tables[0], tables[1][i], tables[2][i]),
+                                 None if contacts is None else contacts[i],
                                  unilateral=unilateral, keepalive=keepalive)
         elements.add(f"{side} tyre", "tyre", tyre)
         axles[side], tyres[side] = n_a, tyre
+        computed.append(force_channel(mbs, f"{side}_tyre_force_N", n_a, 1, kt, dt, pre * F_tyre,
+                                      None if contacts is None else contacts[i], unilateral=unilateral))
 
     # implement: rigid mass share of F_g / g at l5, the rest of F_g an applied vertical force
     m_impl = implement_mass_kg(p)
@@ -289,9 +292,6 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
     for side in ("front", "rear"):
         s = mbs.AddSensor(SensorNode(nodeNumber=axles[side], outputVariableType=OV.Coordinates, storeInternal=True))
         sensors.append(Channel(f"{side}_axle_z_m", s, 1, relative_to_static=True))
-        s = mbs.AddSensor(SensorObject(objectNumber=tyres[side], outputVariableType=OV.Force, storeInternal=True))
-        # the connector reports k (dl - offset) - ...: its negative is the tyre's compression force
-        sensors.append(Channel(f"{side}_tyre_force_N", s, 0, scale=-1.0))
     for side in ("front", "rear"):
         s = mbs.AddSensor(SensorObject(objectNumber=mounts[side], outputVariableType=OV.Force, storeInternal=True))
         sensors.append(Channel(f"{side}_mount_force_N", s, 1, scale=-1.0))
@@ -302,7 +302,7 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
 
     # seat suspension travel (extension positive) from its static length
     derived = {"seat_travel_m": lambda c: c["seat_z_m"] - c["cab_floor_z_m"]}
-    inputs = road_input.input_channels(tables)
+    inputs = road_input.input_channels(contacts)
 
     ode2 = {  # ODE2 coordinate index of each named DOF (node coordinate order is fixed by Exudyn)
         "seat heave": mbs.GetNodeODE2Index(n_seat) + 1,
@@ -312,4 +312,4 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
         "body pitch": mbs.GetNodeODE2Index(n_body) + 2,
     }
     return System(NAME, p, SC, mbs, DOF_NAMES, ode2, sensors, derived, inputs, end_time_s, keepalive,
-                  bodies=bodies, elements=elements, tyres=tyres)
+                  bodies=bodies, elements=elements, tyres=tyres, computed=computed)

@@ -1,0 +1,143 @@
+"""The pitch-plane models' road input and tyre: the piecewise road under a contact (exact at every time
+for a tabulated road), the compiled tyre against its numpy twin and against the tyre law written out on
+the time-grid table, and the tyre force computed after the run against a force sensor on the connector."""
+
+import numpy as np
+import pytest
+import exudyn as exu
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
+from exudyn.itemInterface import (MarkerNodeCoordinate, Node1D, NodePointGround, ObjectConnectorCoordinateSpringDamper,
+                                  ObjectMass1D, SensorObject)
+
+from mbs import models, road_input
+from mbs.models import wheel_loader_half as W
+from mbs.roads import TabulatedRoad, iso8608_road
+from mbs.tyres import point_contact as PC
+
+V, H, T = 15 / 3.6, 1e-3, 6.0
+
+
+def white_noise_road(length=20.0):
+    return iso8608_road("D", seed=4, length_m=length, fade_in_m=2.0, method="white-noise", dx_m=0.02)
+
+
+def test_tabulated_road_in_time_is_the_road_at_every_time():
+    rd = white_noise_road()
+    x0 = -2.0
+    c = road_input.contact_road(rd, x0, V, H, T)
+    grid = road_input.contact_tables(rd, x0, V, 0.0, H, T)[0]
+    assert c.segments < 0.25 * grid.size                    # 2 cm ordinates are 4.8 ms apart at 15 km/h
+    lead = road_input.CORNER_LEAD_STEPS * H
+    t = np.random.default_rng(1).uniform(-0.5, T + 0.5, 20000)
+    x = x0 + V * (t + lead)
+    inside = (t > 0) & (t < grid[-1])
+    assert np.max(np.abs(c.height(t[inside]) - rd.height(x[inside]))) < 1e-13
+    assert np.max(np.abs(c.rate(t[inside]) - V * rd.slope(x[inside]))) < 1e-12
+    # the lead moves the input by less than the road's rate times the lead
+    assert np.max(np.abs(c.height(t[inside]) - rd.height(x[inside] - V * lead))) <= np.max(np.abs(c.rate_start)) * lead * 1.0001
+
+
+def test_a_corner_on_a_step_time_takes_the_slope_to_its_right_whatever_the_clock_rounding():
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    rd = TabulatedRoad(x, [0.0, 0.01, -0.01, 0.0])
+    c = road_input.contact_road(rd, 0.0, 1.0, 0.25, 4.0)        # corners at t = 1, 2, 3 s: on step times
+    for tk, right in ((1.0, -0.02), (2.0, 0.01)):
+        for t in (tk - 1e-13, tk, tk + 1e-13):                   # the solver's clock drifts by such amounts
+            assert c.rate(t) == pytest.approx(right, rel=1e-12)
+
+
+def test_other_roads_are_sampled_on_the_time_grid():
+    rd = iso8608_road("C", seed=2, length_m=20.0, fade_in_m=2.0, method="harmonic")
+    c = road_input.contact_road(rd, -2.0, V, H, T)
+    t, z, zd = road_input.contact_tables(rd, -2.0, V, 0.0, H, T)
+    assert np.max(np.abs(c.height(t) - z[0])) < 1e-12 * np.max(np.abs(z[0]))
+    assert np.max(np.abs(c.rate(t) - zd[0])) < 1e-12 * np.max(np.abs(zd[0]))
+
+
+def test_simplifying_keeps_the_input():
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.5e-3, 2e-3, 3000))
+    z = np.where((t > 1.0) & (t < 2.5), rng.normal(size=t.size) * 1e-3, 0.0)
+    rate = np.where((t[:-1] > 1.2) & (t[:-1] < 2.0), rng.normal(size=t.size - 1), 0.0)
+    full = road_input.ContactRoad(t, z, rate, rate.copy())
+    small = full.simplified()
+    assert small.segments < 0.7 * full.segments
+    s = rng.uniform(t[0] - 1, t[-1] + 1, 20000)
+    assert np.max(np.abs(small.height(s) - full.height(s))) < 1e-15
+    assert np.max(np.abs(small.rate(s) - full.rate(s))) < 1e-12
+
+
+def compiled(contact, k, c, unilateral):
+    """The tyre's compiled law as an Exudyn function one can evaluate at any state."""
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    g = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
+    n = mbs.AddNode(Node1D(referenceCoordinates=[0.0]))
+    mbs.AddObject(ObjectMass1D(nodeNumber=n, mass=1.0))
+    co = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+        markerNumbers=[g, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))], stiffness=k, damping=c))
+    fn = CreateSymbolicUserFunction(mbs, PC._force_function(contact, k, c, unilateral), "springForceUserFunction", co)
+    mbs.Assemble()
+    return lambda t, dl, dlt, off: fn.Evaluate(mbs, float(t), int(co), float(dl), float(dlt), k, c, float(off)), (SC, fn)
+
+
+@pytest.mark.parametrize("unilateral", [True, False])
+@pytest.mark.parametrize("kind", ["white-noise", "harmonic"])
+def test_compiled_tyre_equals_its_numpy_twin_and_the_law_on_the_time_grid(unilateral, kind):
+    rd = (white_noise_road() if kind == "white-noise"
+          else iso8608_road("D", seed=4, length_m=20.0, fade_in_m=2.0, method="harmonic"))
+    k, c, off = 2.0e6, 1.6e4, -0.07
+    contact = road_input.contact_road(rd, -2.0, V, H, T)
+    fn, _keep = compiled(contact, k, c, unilateral)
+    rng = np.random.default_rng(5)
+    n = 3000
+    t = rng.uniform(-0.3, T + 0.3, n)                       # beyond the tables' ends too
+    z = contact.height(t)
+    dl = off + z + rng.uniform(-0.03, 0.03, n)              # compressed and lifted
+    dlt = rng.normal(0.0, 0.3, n)
+    got = np.array([fn(*a) for a in zip(t, dl, dlt, np.full(n, off))])
+    twin = PC.force_N(contact, k, c, unilateral, t, dl, dlt, off)
+    scale = k * 0.03 + c * 1.0
+    assert np.max(np.abs(got - twin)) < 1e-9 * scale
+    if unilateral:
+        assert np.mean(got == 0.0) > 0.2 and np.all(got <= 0.0)
+    # the law written out on the old time-grid table (height and rate interpolated between step samples),
+    # at the step times: the same force
+    tg, zg, zdg = road_input.contact_tables(rd, -2.0, V, 0.0, H, T)
+    steps = rng.choice(int(T / H), 1500, replace=False)
+    ts = tg[steps]
+    lead_ok = np.abs(contact.rate(ts) - np.interp(ts, tg, zdg[0])) < 1e-9     # not where a corner falls on a step
+    assert lead_ok.mean() > 0.95
+    dl_s = off + np.interp(ts, tg, zg[0]) + rng.uniform(-0.03, 0.03, ts.size)
+    dlt_s = rng.normal(0.0, 0.3, ts.size)
+    stretch = dl_s - off - np.interp(ts, tg, zg[0])
+    law = k * stretch + c * (dlt_s - np.interp(ts, tg, zdg[0]))
+    if unilateral:
+        law = np.where(stretch < 0, np.minimum(law, 0.0), 0.0)
+    got = np.array([fn(*a) for a in zip(ts, dl_s, dlt_s, np.full(ts.size, off))])
+    lead = road_input.CORNER_LEAD_STEPS * H
+    assert np.max(np.abs(got - law)[lead_ok]) < 1e-6 * scale + k * np.max(np.abs(contact.rate_start)) * lead
+
+
+def test_tyre_force_channel_equals_a_force_sensor_on_the_connector():
+    """The half vehicle on a class E road (the rear tyre lifts off): the force computed after the run from
+    the axle's state equals what a force sensor on the connector records at every step."""
+    m = W.HalfVehicleWheelLoader(models.load_params(W.NAME))
+    rd = iso8608_road("E", seed=2, length_m=30.0, fade_in_m=3.0, method="white-noise", dx_m=0.02)
+    system = m.build(rd, 7.0)
+    sensors = {side: system.mbs.AddSensor(SensorObject(objectNumber=system.tyres[side], storeInternal=True,
+                                                       outputVariableType=exu.OutputVariableType.Force))
+               for side in ("front", "rear")}
+    system.mbs.Assemble()
+    from mbs.analysis.ride import ride
+    try:
+        res = ride(system, m.solver_settings(7.0))
+        for side, s in sensors.items():
+            recorded = -np.asarray(system.mbs.GetSensorStoredData(s))[:, 1]
+            f = res.channels[f"{side}_tyre_force_N"]
+            assert np.max(np.abs(f - recorded)) < 1e-6 * np.max(np.abs(recorded)), side
+        assert np.mean(res.channels["rear_tyre_force_N"] <= 0.0) > 0.01     # it did leave the road
+        assert system.static_values["front_tyre_force_N"] == pytest.approx(W.static_loads(m.params).front_tyre_N,
+                                                                           rel=1e-9)
+    finally:
+        system.release()
