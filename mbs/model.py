@@ -51,6 +51,7 @@ class ComputedChannel:
     name: str
     sensors: tuple[int, ...]
     fn: Callable[..., np.ndarray]
+    relative_to_static: bool = False   # like Channel: displacements are reported from static equilibrium
 
 
 @dataclass
@@ -102,6 +103,8 @@ class System:
             if time is None:
                 time = np.asarray(self.mbs.GetSensorStoredData(cc.sensors[0]))[:, 0]
             out[cc.name] = np.asarray(cc.fn(time, *outputs), float)
+            if cc.relative_to_static:
+                out[cc.name] = out[cc.name] - self.static_values.get(cc.name, 0.0)
         for name, fn in self.derived.items():
             out[name] = fn(out)
         for name, fn in self.inputs.items():

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from abc import abstractmethod
 
-from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerNodeCoordinate, NodePointGround,
-                                  ObjectConnectorCoordinate)
+import numpy as np
+import exudyn as exu
+from exudyn.itemInterface import (LoadCoordinate, MarkerNodeCoordinate, NodePointGround, ObjectConnectorCoordinate,
+                                  SensorNode)
 
-from mbs.model import VehicleModel
+from mbs.model import ComputedChannel, VehicleModel
 
 
 class PlanarGround:
@@ -21,13 +23,73 @@ class PlanarGround:
         self.y = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=1))
 
     def gravity(self, body) -> None:
-        self.mbs.AddLoad(LoadMassProportional(markerNumber=self.mbs.AddMarker(MarkerBodyMass(bodyNumber=body)),
-                                              loadVector=self.g))
+        """The weight of a body whose node is its centre of mass (a 2-D rigid body or a mass point): a
+        constant load on the node's vertical coordinate, the same force as a mass-proportional load at a
+        fraction of its cost (the loads were 9 % of a half-vehicle step)."""
+        obj = self.mbs.GetObject(body)
+        mass = float(obj.get("physicsMass", obj.get("mass")))
+        m = self.mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=obj["nodeNumber"], coordinate=1))
+        self.mbs.AddLoad(LoadCoordinate(markerNumber=m, load=mass * self.g[1]))
 
     def hold_longitudinally(self, node) -> None:
         """The models move with the vehicle: a node's x is held (no surge in the pitch-plane models)."""
         m = self.mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=0))
         self.mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[self.x, m]))
+
+
+class NodeRecorder:
+    """The coordinates of planar nodes and their first two time derivatives, one sensor each per node, and
+    the vertical motion of node and body points computed from them after the run (exact rigid-body
+    kinematics in the x-y plane, rotation positive counter-clockwise): three sensors per body instead of
+    three per point, and no force sensor on a spring-damper (sensors were a fifth of a half-vehicle step).
+
+    A point is (node, reference height of the node, local x on the body or None for a point node); its
+    vertical position is y_ref + q_y + x sin(q_theta), velocity and acceleration accordingly."""
+
+    def __init__(self, mbs):
+        self.mbs = mbs
+        self._sensors: dict[int, tuple[int, int, int]] = {}
+
+    def sensors(self, node) -> tuple[int, int, int]:
+        if node not in self._sensors:
+            OV = exu.OutputVariableType
+            self._sensors[node] = tuple(
+                self.mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=ov, storeInternal=True))
+                for ov in (OV.Coordinates, OV.Coordinates_t, OV.Coordinates_tt))
+        return self._sensors[node]
+
+    @staticmethod
+    def _vertical(q, v, a, local_x, order):
+        if local_x is None:                      # a point node: x, y
+            return (q[:, 1], v[:, 1], a[:, 1])[order]
+        th, w = q[:, 2], v[:, 2]
+        if order == 0:
+            return q[:, 1] + local_x * np.sin(th)
+        if order == 1:
+            return v[:, 1] + local_x * np.cos(th) * w
+        return a[:, 1] + local_x * (np.cos(th) * a[:, 2] - np.sin(th) * w * w)
+
+    def point(self, name: str, node, local_x=None, order: int = 0, relative_to_static: bool = False,
+              scale: float = 1.0) -> ComputedChannel:
+        """Vertical displacement (order 0), velocity (1) or acceleration (2) of a point."""
+        def fn(t, q, v, a):
+            return scale * self._vertical(q, v, a, local_x, order)
+        return ComputedChannel(name, self.sensors(node), fn, relative_to_static)
+
+    def coordinate(self, name: str, node, index: int, relative_to_static: bool = True) -> ComputedChannel:
+        return ComputedChannel(name, self.sensors(node), lambda t, q, v, a: q[:, index], relative_to_static)
+
+    def vertical_spring_force(self, name: str, lower, upper, stiffness: float, damping: float,
+                              offset: float) -> ComputedChannel:
+        """The force a vertical Cartesian spring-damper from point ``lower`` to ``upper`` (each (node,
+        reference height, local x)) carries, > 0 in compression: -(k (dy - offset) + c dy')."""
+        (n0, y0, x0), (n1, y1, x1) = lower, upper
+
+        def fn(t, q0, v0, a0, q1, v1, a1):
+            dy = (y1 + self._vertical(q1, v1, a1, x1, 0)) - (y0 + self._vertical(q0, v0, a0, x0, 0))
+            dv = self._vertical(q1, v1, a1, x1, 1) - self._vertical(q0, v0, a0, x0, 1)
+            return -(stiffness * (dy - offset) + damping * dv)
+        return ComputedChannel(name, self.sensors(n0) + self.sensors(n1), fn)
 
 
 class PitchPlaneVehicle(VehicleModel):

@@ -7,7 +7,7 @@ import pytest
 import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (MarkerNodeCoordinate, Node1D, NodePointGround, ObjectConnectorCoordinateSpringDamper,
-                                  ObjectMass1D, SensorObject)
+                                  ObjectMass1D, SensorBody, SensorObject)
 
 from mbs import models, road_input
 from mbs.models import wheel_loader_half as W
@@ -119,23 +119,45 @@ def test_compiled_tyre_equals_its_numpy_twin_and_the_law_on_the_time_grid(unilat
     assert np.max(np.abs(got - law)[lead_ok]) < 1e-6 * scale + k * np.max(np.abs(contact.rate_start)) * lead
 
 
-def test_tyre_force_channel_equals_a_force_sensor_on_the_connector():
-    """The half vehicle on a class E road (the rear tyre lifts off): the force computed after the run from
-    the axle's state equals what a force sensor on the connector records at every step."""
+def test_channels_computed_after_the_run_equal_the_sensors_they_replace():
+    """The half vehicle on a class E road (the rear tyre lifts off): every channel computed from the
+    nodes' states after the run (points of the rigid bodies, pitch angles, spring and tyre forces) equals
+    what an Exudyn sensor of that point or element records at every step."""
     m = W.HalfVehicleWheelLoader(models.load_params(W.NAME))
     rd = iso8608_road("E", seed=2, length_m=30.0, fade_in_m=3.0, method="white-noise", dx_m=0.02)
     system = m.build(rd, 7.0)
-    sensors = {side: system.mbs.AddSensor(SensorObject(objectNumber=system.tyres[side], storeInternal=True,
-                                                       outputVariableType=exu.OutputVariableType.Force))
-               for side in ("front", "rear")}
-    system.mbs.Assemble()
+    mbs, OV = system.mbs, exu.OutputVariableType
+    bodies = {name: obj for name, (obj, _) in system.bodies.items()}
+    x = W.points(m.params)
+    xs, xc = x["seat"], x["cab"]
+    where = {"seat": ("seat", 0.0), "cab_floor": ("cab", xs - xc), "cab": ("cab", 0.0),
+             "body_under_seat": ("vehicle body", xs), "body": ("vehicle body", 0.0),
+             "implement": ("vehicle body", x["implement"])}
+    sensors = {}
+    for stem, (body, lx) in where.items():
+        for ov, name in ((OV.Displacement, f"{stem}_z_m"), (OV.Velocity, f"{stem}_vz_m_s"),
+                         (OV.Acceleration, f"{stem}_az_m_s2")):
+            sensors[name] = (mbs.AddSensor(SensorBody(bodyNumber=bodies[body], localPosition=[lx, 0.0, 0.0],
+                                                      outputVariableType=ov, storeInternal=True)), 1, 1.0)
+    for side in ("front", "rear"):
+        sensors[f"{side}_tyre_force_N"] = (mbs.AddSensor(SensorObject(
+            objectNumber=system.tyres[side], outputVariableType=OV.Force, storeInternal=True)), 0, -1.0)
+    for name in ("front cab mount", "rear cab mount", "seat suspension"):
+        key = {"front cab mount": "front_mount_force_N", "rear cab mount": "rear_mount_force_N",
+               "seat suspension": "seat_force_N"}[name]
+        sensors[key] = (mbs.AddSensor(SensorObject(objectNumber=system.elements.objects[name][0],
+                                                   outputVariableType=OV.Force, storeInternal=True)), 1, -1.0)
+    mbs.Assemble()
     from mbs.analysis.ride import ride
     try:
         res = ride(system, m.solver_settings(7.0))
-        for side, s in sensors.items():
-            recorded = -np.asarray(system.mbs.GetSensorStoredData(s))[:, 1]
-            f = res.channels[f"{side}_tyre_force_N"]
-            assert np.max(np.abs(f - recorded)) < 1e-6 * np.max(np.abs(recorded)), side
+        assert len(mbs.GetSensorStoredData(0)) == len(res.time_s)
+        for name, (s, comp, scale) in sensors.items():
+            recorded = scale * np.asarray(mbs.GetSensorStoredData(s))[:, 1 + comp]
+            if name.endswith("_z_m"):
+                recorded = recorded - recorded[0]               # from static equilibrium, as the channel
+            got = res.channels[name]
+            assert np.max(np.abs(got - recorded)) < 1e-9 * np.max(np.abs(recorded)), name
         assert np.mean(res.channels["rear_tyre_force_N"] <= 0.0) > 0.01     # it did leave the road
         assert system.static_values["front_tyre_force_N"] == pytest.approx(W.static_loads(m.params).front_tyre_N,
                                                                            rel=1e-9)

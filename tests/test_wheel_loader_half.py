@@ -206,8 +206,10 @@ def test_time_response_matches_solve_ivp(p):
     and the geometric non-linearity of the assembly (point masses and mounts on rotating lever arms: terms
     in theta^2, cubic in the road amplitude). Driving the same road at a tenth of its height separates the
     two: the non-linear part of the response, Exudyn(1) - 10 Exudyn(0.1), is below 1e-3 of the peak at
-    class D and falls with the square of the amplitude."""
-    pl = params(tyre_contact__unilateral_factor=0.0)
+    class D and falls with the square of the amplitude. Newton is converged tightly here (relative
+    tolerance 1e-8, not the parameter file's 1e-4), so that its error, which does not scale with the
+    amplitude, stays far below the 1e-5 of the peak the separation resolves."""
+    pl = params(tyre_contact__unilateral_factor=0.0, solver__newton_relative_tolerance_ratio=1e-8)
     res = exudyn_run(pl, class_road(), T_RESPONSE)
     ref = reference_run(pl, class_road(), res.time_s)
     err = rel_errors(res, ref)
@@ -259,11 +261,14 @@ def test_ride_kinematics(p):
 @pytest.mark.parametrize("freq_hz", [1.5, 8.0])
 def test_acceleration_response_matches_exudyn_steady_state(p, freq_hz):
     """The frequency response behind the study's expected a_w (both axles on one track, wheelbase delay)
-    against an Exudyn run on a sine road, amplitude fitted over the last periods: within 1 %."""
+    against an Exudyn run on a sine road, amplitude fitted over the last periods: within 1 %. At a 1 ms
+    step: generalized-alpha's amplitude error grows with the square of the step, at 8 Hz (near the 7.6 Hz
+    cab pitch) 0.36 % of the seat's at 1 ms and 1.4 % at the parameter file's 2 ms (whose effect on a_w
+    over a road, below 0.3 %, bench/wheel_loader_half.py measures)."""
     amp, v = 0.002, model(p).speed_m_s()
     periods, settle = 4, 20.0      # 20 s: 7 time constants of the pitch mode (damping ratio 0.037 at 1.48 Hz)
     T = settle + periods / freq_hz
-    pl = params(tyre_contact__unilateral_factor=0.0)
+    pl = params(tyre_contact__unilateral_factor=0.0, solver__time_step_s=0.001)
     res = exudyn_run(pl, SineRoad(amp, v / freq_hz, v * (T + 1.0) + 4.0), T)
     H = L.acceleration_response(L.matrices(pl), [freq_hz], model(pl).wheelbase_m(), v)
     t = res.time_s

@@ -35,7 +35,7 @@ import exudyn as exu
 from exudyn.itemInterface import (
     LoadForceVector, MarkerBodyPosition, MarkerNodeCoordinate, NodePoint2D, NodeRigidBody2D,
     ObjectConnectorCartesianSpringDamper, ObjectJointRevolute2D,
-    ObjectMassPoint2D, ObjectRigidBody2D, SensorBody, SensorNode, SensorObject,
+    ObjectMassPoint2D, ObjectRigidBody2D,
 )
 
 from mbs import params as P
@@ -43,8 +43,8 @@ from mbs import road_input
 from mbs.constants import GRAVITY_M_S2
 from mbs.errors import InputError
 from mbs.force_elements import ElementSet
-from mbs.model import Channel, System
-from mbs.planar import PitchPlaneVehicle, PlanarGround
+from mbs.model import System
+from mbs.planar import NodeRecorder, PitchPlaneVehicle, PlanarGround
 from mbs.tyres.point_contact import force_channel, linear_point_tyre
 
 NAME = "wheel-loader-half"
@@ -189,10 +189,12 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
         return mbs.AddMarker(MarkerBodyPosition(bodyNumber=body, localPosition=[local_x, 0.0, 0.0]))
 
     def vertical_spring(m0, m1, k, d, rise, force):
-        """Spring-damper acting vertically from marker m0 up to m1 (drawn ``rise`` above), carrying ``force``."""
+        """Spring-damper acting vertically from marker m0 up to m1 (drawn ``rise`` above), carrying ``force``;
+        returns the object and its law (k, d, offset)."""
+        law = (k, d, rise + pre * force / k)
         return mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             markerNumbers=[m0, m1], stiffness=[0.0, k, 0.0], damping=[0.0, d, 0.0],
-            offset=[0.0, rise + pre * force / k, 0.0]))
+            offset=[0.0, law[2], 0.0])), law
 
     # vehicle body at its own centre of gravity (origin)
     n_body = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[0.0, 0.0, 0.0]))
@@ -215,7 +217,9 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
     # axles (rigid, no suspension) and tyres
     keepalive = []
     axles, tyres = {}, {}
-    computed = []   # the tyre forces, from the axles' states after the run (point_contact.force_channel)
+    computed = []   # the output channels, from the nodes' states after the run (see below)
+    rec = NodeRecorder(mbs)
+    tyre_force_channels = {}
     # one road track (a pitch-plane model): the road's left track under both axles, sampled on the solver's
     # time grid so that the input is exact at every step
     contacts = model.contact_roads(road, end_time_s) if road is not None else None
@@ -229,8 +233,9 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
                                  unilateral=unilateral, keepalive=keepalive)
         elements.add(f"{side} tyre", "tyre", tyre)
         axles[side], tyres[side] = n_a, tyre
-        computed.append(force_channel(mbs, f"{side}_tyre_force_N", n_a, 1, kt, dt, pre * F_tyre,
-                                      None if contacts is None else contacts[i], unilateral=unilateral))
+        tyre_force_channels[side] = force_channel(mbs, f"{side}_tyre_force_N", n_a, 1, kt, dt, pre * F_tyre,
+                                                  None if contacts is None else contacts[i], unilateral=unilateral,
+                                                  sensors=rec.sensors(n_a)[:2])
 
     # implement: rigid mass share of F_g / g at l5, the rest of F_g an applied vertical force
     m_impl = implement_mass_kg(p)
@@ -248,10 +253,10 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
     gravity(b_cab)
     hold_longitudinally(n_cab)
     bodies["cab"] = (b_cab, np.array([xc, CAB_RISE_M, 0.0]))
-    mounts = {}
+    mounts, mount_laws = {}, {}
     for side, F in (("front", loads.front_mount_N), ("rear", loads.rear_mount_N)):
         xm = x[f"{side}_mount"]
-        mounts[side] = vertical_spring(point(b_body, xm), point(b_cab, xm - xc),
+        mounts[side], mount_laws[side] = vertical_spring(point(b_body, xm), point(b_cab, xm - xc),
                                        p[f"cab.{side}_mount_stiffness_N_per_m"],
                                        p[f"cab.{side}_mount_damping_N_s_per_m"], CAB_RISE_M, F)
         elements.add(f"{side} cab mount", "spring-damper", mounts[side])
@@ -263,40 +268,28 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
     gravity(b_seat)
     hold_longitudinally(n_seat)
     bodies["seat"] = (b_seat, np.array([xs, CAB_RISE_M + SEAT_RISE_M, 0.0]))
-    seat_sd = vertical_spring(point(b_cab, xs - xc), point(b_seat, 0.0), p["seat.stiffness_N_per_m"],
+    seat_sd, seat_law = vertical_spring(point(b_cab, xs - xc), point(b_seat, 0.0), p["seat.stiffness_N_per_m"],
                               p["seat.damping_N_s_per_m"], SEAT_RISE_M, loads.seat_N)
     elements.add("seat suspension", "spring-damper", seat_sd)
 
-    # sensors (stored at every step)
-    OV = exu.OutputVariableType
-    sensors = []
-
-    def body_sensor(stem, body, local_x, displacement=True):
-        for ov, suffix, prefix in ((OV.Displacement, "_m", ""), (OV.Velocity, "_m_s", "v"),
-                                   (OV.Acceleration, "_m_s2", "a")):
-            if suffix == "_m" and not displacement:
-                continue
-            s = mbs.AddSensor(SensorBody(bodyNumber=body, localPosition=[local_x, 0.0, 0.0], outputVariableType=ov,
-                                         storeInternal=True))
-            sensors.append(Channel(f"{stem}_{prefix}z{suffix}", s, 1, relative_to_static=(suffix == "_m")))
-
-    body_sensor("seat", b_seat, 0.0)
-    body_sensor("cab_floor", b_cab, xs - xc)          # seat base: the input to the seat suspension
-    body_sensor("cab", b_cab, 0.0)
-    body_sensor("body_under_seat", b_body, xs)
-    body_sensor("body", b_body, 0.0)
-    body_sensor("implement", b_body, x["implement"])
-    for stem, node in (("cab", n_cab), ("body", n_body)):
-        s = mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=OV.Coordinates, storeInternal=True))
-        sensors.append(Channel(f"{stem}_pitch_rad", s, 2, relative_to_static=True))
+    # output: every channel computed after the run from the nodes' coordinates and their derivatives
+    # (NodeRecorder: three sensors per node instead of one per point and quantity)
+    points_ = {"seat": (n_seat, None), "cab_floor": (n_cab, xs - xc),    # cab floor: the seat's base
+               "cab": (n_cab, 0.0), "body_under_seat": (n_body, xs), "body": (n_body, 0.0),
+               "implement": (n_body, x["implement"])}
+    for stem, (node, local_x) in points_.items():
+        computed += [rec.point(f"{stem}_z_m", node, local_x, 0, relative_to_static=True),
+                     rec.point(f"{stem}_vz_m_s", node, local_x, 1), rec.point(f"{stem}_az_m_s2", node, local_x, 2)]
+    computed += [rec.coordinate("cab_pitch_rad", n_cab, 2), rec.coordinate("body_pitch_rad", n_body, 2)]
     for side in ("front", "rear"):
-        s = mbs.AddSensor(SensorNode(nodeNumber=axles[side], outputVariableType=OV.Coordinates, storeInternal=True))
-        sensors.append(Channel(f"{side}_axle_z_m", s, 1, relative_to_static=True))
+        computed += [rec.coordinate(f"{side}_axle_z_m", axles[side], 1), tyre_force_channels[side]]
     for side in ("front", "rear"):
-        s = mbs.AddSensor(SensorObject(objectNumber=mounts[side], outputVariableType=OV.Force, storeInternal=True))
-        sensors.append(Channel(f"{side}_mount_force_N", s, 1, scale=-1.0))
-    s = mbs.AddSensor(SensorObject(objectNumber=seat_sd, outputVariableType=OV.Force, storeInternal=True))
-    sensors.append(Channel("seat_force_N", s, 1, scale=-1.0))
+        xm = x[f"{side}_mount"]
+        k, d, off = mount_laws[side]
+        computed.append(rec.vertical_spring_force(f"{side}_mount_force_N", (n_body, 0.0, xm),
+                                                  (n_cab, CAB_RISE_M, xm - xc), k, d, off))
+    computed.append(rec.vertical_spring_force("seat_force_N", (n_cab, CAB_RISE_M, xs - xc),
+                                              (n_seat, CAB_RISE_M + SEAT_RISE_M, None), *seat_law))
 
     mbs.Assemble()
 
@@ -311,5 +304,5 @@ def _assemble(model: HalfVehicleWheelLoader, road, end_time_s: float, pre: float
         "body heave": mbs.GetNodeODE2Index(n_body) + 1,
         "body pitch": mbs.GetNodeODE2Index(n_body) + 2,
     }
-    return System(NAME, p, SC, mbs, DOF_NAMES, ode2, sensors, derived, inputs, end_time_s, keepalive,
+    return System(NAME, p, SC, mbs, DOF_NAMES, ode2, [], derived, inputs, end_time_s, keepalive,
                   bodies=bodies, elements=elements, tyres=tyres, computed=computed)

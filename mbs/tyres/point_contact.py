@@ -65,17 +65,19 @@ def force_N(contact: ContactRoad | None, stiffness_N_per_m: float, damping_N_s_p
 
 def force_channel(mbs, name: str, wheel_node: int, coordinate: int, stiffness_N_per_m: float,
                   damping_N_s_per_m: float, preload_N: float = 0.0, road_table=None,
-                  unilateral: bool = False) -> ComputedChannel:
+                  unilateral: bool = False, sensors=None) -> ComputedChannel:
     """The tyre's compression force (N, > 0 pushing the wheel up) as a channel computed after the run
     from the wheel's vertical coordinate and velocity (two node sensors) by :func:`force_N`: a force
     sensor on the connector would evaluate the compiled law once more at every step (a fifth of the
     tyre's cost). The tyre must sit between a fixed ground coordinate (at 0) and ``coordinate`` of
-    ``wheel_node``; arguments as :func:`linear_point_tyre`."""
+    ``wheel_node``; arguments as :func:`linear_point_tyre`; ``sensors``: existing (Coordinates,
+    Coordinates_t) sensors of the node to use instead of new ones."""
     if road_table is not None and not isinstance(road_table, ContactRoad):
         road_table = ContactRoad.from_table(*road_table)
     OV = exu.OutputVariableType
-    sensors = tuple(mbs.AddSensor(SensorNode(nodeNumber=wheel_node, outputVariableType=ov, storeInternal=True))
-                    for ov in (OV.Coordinates, OV.Coordinates_t))
+    if sensors is None:
+        sensors = tuple(mbs.AddSensor(SensorNode(nodeNumber=wheel_node, outputVariableType=ov, storeInternal=True))
+                        for ov in (OV.Coordinates, OV.Coordinates_t))
     offset = preload_N / stiffness_N_per_m
 
     def compression(t, q, q_t):
