@@ -163,3 +163,13 @@ def test_channels_computed_after_the_run_equal_the_sensors_they_replace():
                                                                            rel=1e-9)
     finally:
         system.release()
+
+
+def test_a_closing_step_of_clock_rounding_is_dropped_and_a_real_one_kept():
+    from mbs.analysis.ride import drop_clock_residue
+    t = np.arange(0.0, 1.0 + 1e-9, 0.25e-3)
+    ch = {"a": np.sin(t)}
+    t2, ch2 = drop_clock_residue(np.append(t, t[-1] + 5.7e-10), {"a": np.append(ch["a"], 0.3)})
+    assert np.array_equal(t2, t) and np.array_equal(ch2["a"], ch["a"])
+    t3, ch3 = drop_clock_residue(t, ch)
+    assert t3 is t and ch3 is ch

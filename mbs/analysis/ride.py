@@ -29,8 +29,17 @@ def ride(model: System, settings) -> RideResult:
     t0 = _time.perf_counter()
     solver.solve_dynamic(model.mbs, settings)
     wall = _time.perf_counter() - t0
-    time, channels = model.read_channels()
+    time, channels = drop_clock_residue(*model.read_channels())
     return RideResult(model.name, time, channels, wall, summarise(time, channels, wall))
+
+
+def drop_clock_residue(time, channels):
+    """Without a last sample closer than 1e-3 steps to the one before: Exudyn's clock adds up the steps,
+    falls short of the end time by rounding (5.7e-10 s after 388 000 steps of 0.25 ms) and takes one more
+    step of that length, which would make the record non-uniform."""
+    if len(time) > 2 and time[-1] - time[-2] < 1e-3 * (time[-2] - time[-3]):
+        return time[:-1], {k: v[:-1] for k, v in channels.items()}
+    return time, channels
 
 
 def summarise(time, channels, wall_time_s) -> dict:
