@@ -155,3 +155,28 @@ def test_suspended_front_axle_variant(tmp_path):
         models.load_params("tractor", variant=str(bad))
     with pytest.raises(InputError, match="variant file not found"):
         models.load_params("tractor", variant="nope")
+
+
+def test_tyre_forces_from_the_twin_equal_a_force_sensor_on_each_tyre(p):
+    """The tyre channels are computed after the run from the wheel centres' motion by the tyre's numpy twin
+    (TyreHandle.forces) instead of a force sensor on each element; over a bump they equal what a force sensor
+    records at every step, and the static tyre loads too."""
+    from exudyn.itemInterface import SensorObject
+    from mbs.analysis.ride import ride
+    m = T.Tractor(p)
+    system = m.build(runs.road("cosine-bump:x0=1:length=2"), 3.0)
+    OV = exu.OutputVariableType
+    sensors = {h.name: system.mbs.AddSensor(SensorObject(
+        objectNumber=h.object_number, outputVariableType=OV.Force, storeInternal=True)) for h in system.tyres.values()}
+    system.mbs.Assemble()
+    try:
+        res = ride(system, m.solver_settings(3.0))
+        for name, s in sensors.items():
+            rec = -np.asarray(system.mbs.GetSensorStoredData(s))
+            for channel, col in ((f"{name}_force_N", 3), (f"{name}_longitudinal_force_N", 1)):
+                scale = np.max(np.abs(rec[:, 3]))
+                assert np.max(np.abs(res.channels[channel] - rec[:, col])) < 1e-9 * scale, channel
+            assert np.ptp(rec[:, 3]) > 0.2 * np.mean(rec[:, 3])             # the bump is felt
+            assert system.static_values[f"{name}_force_N"] == pytest.approx(rec[0, 3], rel=1e-9)
+    finally:
+        system.release()

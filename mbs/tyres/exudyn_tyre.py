@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mbs.errors import InputError
-from mbs.model import Channel
+from mbs.model import Channel, ComputedChannel
 from mbs.symbolic_curves import drop_collinear, piecewise_linear
 from mbs.tyres.characteristics import TyreProperties, VerticalCharacteristic, load_tyre
 from mbs.tyres import profile_cache
@@ -44,7 +44,10 @@ _FAR_M = 1.0e4   # flat extension of the profile tables beyond their range (the 
 
 @dataclass
 class TyreHandle:
-    """What :meth:`Tyre.build` added: object and sensor numbers, channels, and the data to keep alive."""
+    """What :meth:`Tyre.build` added: object and sensor numbers, channels, and the data to keep alive.
+
+    ``sensor``: the force sensor, or (``force_channels='twin'``) the wheel centre's position sensor;
+    ``channels``: :class:`mbs.model.Channel` s of that sensor, or :class:`mbs.model.ComputedChannel` s."""
 
     name: str
     tyre: "Tyre"
@@ -196,7 +199,7 @@ class EnvelopedRadialTyre(Tyre):
     def build(self, mbs, wheel_marker: int, road, *, side: str = "left", x_range=None, up_axis: int = 1,
               contact: str = "position", x_start_m: float | None = None, speed_m_s: float = 0.0,
               end_time_s: float | None = None, ground_marker: int | None = None, name: str | None = None,
-              profile: EffectiveProfile | None = None, travel=None) -> TyreHandle:
+              profile: EffectiveProfile | None = None, travel=None, force_channels: str = "sensor") -> TyreHandle:
         """Add the tyre between the ground and ``wheel_marker`` (a position marker at the wheel centre).
 
         road        a :class:`mbs.roads.base.Road` (track ``side``) or an (x, z) polyline
@@ -209,6 +212,10 @@ class EnvelopedRadialTyre(Tyre):
         ground_marker  an existing position marker AT THE ORIGIN (one is created otherwise)
         profile     a precomputed :meth:`road_profile` (skips the pre-processing; ``road`` is then unused)
         travel      ('time' only) (t, s(t), v(t)) tables of a prescribed speed profile instead of speed_m_s
+        force_channels  'sensor': the force channels from a force sensor on the element, which evaluates the
+                    compiled law once more at every step; 'twin': computed after the run from the wheel
+                    centre's position and velocity (two marker sensors) by :meth:`TyreHandle.forces`
+                    (:class:`mbs.model.ComputedChannel`; not with ``travel``, which the twin does not know)
 
         The element has no longitudinal stiffness on level ground: a static solve needs the wheel's x
         held or driven, and should start with the tyre deflected (zero stiffness at zero deflection).
@@ -216,7 +223,7 @@ class EnvelopedRadialTyre(Tyre):
         import exudyn as exu
         from exudyn.advancedUtilities import CreateSymbolicUserFunction
         from exudyn.itemInterface import (MarkerNodePosition, NodePointGround,
-                                          ObjectConnectorCartesianSpringDamper, SensorObject)
+                                          ObjectConnectorCartesianSpringDamper, SensorMarker, SensorObject)
 
         if contact not in CONTACT_MODES:
             raise InputError(f"tyre {self.name!r}: contact must be one of {CONTACT_MODES}, got {contact!r}")
@@ -241,12 +248,27 @@ class EnvelopedRadialTyre(Tyre):
         uf = _force_function_factory(profile, self.vertical, up_axis, contact, x0, V, x_ref, travel)
         fn = CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction", co)
         mbs.SetObjectParameter(co, "springForceUserFunction", fn)
-        sensor = mbs.AddSensor(SensorObject(objectNumber=co, outputVariableType=exu.OutputVariableType.Force,
-                                            storeInternal=True))
-        channels = [Channel(f"{name}_force_N", sensor, up_axis, scale=-1.0),
-                    Channel(f"{name}_longitudinal_force_N", sensor, 0, scale=-1.0)]
-        return TyreHandle(name, self, int(co), int(ground_marker), int(wheel_marker), int(sensor), channels,
-                          profile, up_axis, contact, x0, V, x_ref, keepalive=[fn])
+        if force_channels not in ("sensor", "twin"):
+            raise InputError(f"tyre {self.name!r}: force_channels must be 'sensor' or 'twin', got {force_channels!r}")
+        if force_channels == "twin" and travel is not None:
+            raise InputError(f"tyre {self.name!r}: force_channels='twin' does not follow a speed profile")
+        OV = exu.OutputVariableType
+        if force_channels == "sensor":
+            sensor = mbs.AddSensor(SensorObject(objectNumber=co, outputVariableType=OV.Force, storeInternal=True))
+            channels = [Channel(f"{name}_force_N", sensor, up_axis, scale=-1.0),
+                        Channel(f"{name}_longitudinal_force_N", sensor, 0, scale=-1.0)]
+        else:
+            sensor, s_v = (mbs.AddSensor(SensorMarker(markerNumber=wheel_marker, outputVariableType=ov,
+                                                      storeInternal=True)) for ov in (OV.Position, OV.Velocity))
+            channels = []
+        handle = TyreHandle(name, self, int(co), int(ground_marker), int(wheel_marker), int(sensor), channels,
+                            profile, up_axis, contact, x0, V, x_ref, keepalive=[fn])
+        if force_channels == "twin":
+            handle.channels += [ComputedChannel(f"{name}_force_N", (int(sensor), int(s_v)),
+                                                lambda t, pos, vel: handle.forces(t, pos, vel)[0]),
+                                ComputedChannel(f"{name}_longitudinal_force_N", (int(sensor), int(s_v)),
+                                                lambda t, pos, vel: handle.forces(t, pos, vel)[1])]
+        return handle
 
 
 class PointFollowerTyre(EnvelopedRadialTyre):

@@ -12,7 +12,7 @@ import exudyn as exu
 
 from mbs.constants import GRAVITY_M_S2 as G
 from mbs.force_elements import MODES, ElementSet
-from mbs.model import Channel, System, VehicleModel
+from mbs.model import Channel, ComputedChannel, System, VehicleModel
 from mbs.models.tractor import cabin, chassis, front_axle, seat, tyres
 from mbs.models.tractor.assembly import Assembly
 from mbs.models.tractor.schema import ALIASES, SCHEMA, SUBFILE_PREFIXES
@@ -111,10 +111,12 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
         s_t, v_t = travel(p, t, speed_profile)
         kin["travel"] = (t, s_t, v_t)
     handles = tyres.build(asm, p, road, kin, static_axle_loads_N(p))
-    channels = _sensors(asm, p) + [c for h in handles.values() for c in h.channels]
+    tyre_channels = [c for h in handles.values() for c in h.channels]
+    channels = _sensors(asm, p) + [c for c in tyre_channels if isinstance(c, Channel)]
     mbs.Assemble()
     return System(NAME, p, SC, mbs, channels=channels, end_time_s=end_time_s, keepalive=asm.elements.keepalive,
-                  bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points)
+                  bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points,
+                  computed=[c for c in tyre_channels if isinstance(c, ComputedChannel)])
 
 
 def _sensors(asm, p):

@@ -100,7 +100,9 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
         h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), side=side, up_axis=2, contact="time",
                        x_start_m=x_road0, speed_m_s=kin["speed_m_s"], end_time_s=kin["end_time_s"] or None,
                        ground_marker=asm.origin_marker(), name=f"tyre_{axle}_{side}", x_range=x_range,
-                       travel=kin["travel"])
+                       travel=kin["travel"],
+                       # forces from the twin after the run: a force sensor re-evaluates the tyre every step
+                       force_channels="sensor" if kin["travel"] is not None else "twin")
         if el.mode == "python":
             fn = _python_tyre(h)
             mbs.SetObjectParameter(h.object_number, "springForceUserFunction", fn)
