@@ -98,11 +98,14 @@ class System:
             if ch.relative_to_static:
                 values = values - self.static_values.get(ch.name, 0.0)
             out[ch.name] = values
+        stored = {}                     # computed channels share their sensors: read each once
         for cc in self.computed:
-            outputs = [np.asarray(self.mbs.GetSensorStoredData(s))[:, 1:] for s in cc.sensors]
+            for s in cc.sensors:
+                if s not in stored:
+                    stored[s] = np.asarray(self.mbs.GetSensorStoredData(s))
             if time is None:
-                time = np.asarray(self.mbs.GetSensorStoredData(cc.sensors[0]))[:, 0]
-            out[cc.name] = np.asarray(cc.fn(time, *outputs), float)
+                time = stored[cc.sensors[0]][:, 0]
+            out[cc.name] = np.asarray(cc.fn(time, *(stored[s][:, 1:] for s in cc.sensors)), float)
             if cc.relative_to_static:
                 out[cc.name] = out[cc.name] - self.static_values.get(cc.name, 0.0)
         for name, fn in self.derived.items():
