@@ -42,6 +42,21 @@ class Channel:
 
 
 @dataclass
+class ComputedChannel:
+    """A channel computed after the run from raw sensor outputs by a numpy function, instead of a sensor
+    of its own: a tyre force from the tyre law's numpy twin and the wheel's state, where a force sensor
+    would evaluate the compiled law once more at every step.
+
+    ``fn(time_s, *outputs)``: ``outputs`` are the ``sensors``' values without the time column, arrays of
+    shape (n, components); returns the n channel values."""
+
+    name: str
+    sensors: tuple[int, ...]
+    fn: Callable[..., np.ndarray]
+    relative_to_static: bool = False   # like Channel: displacements are reported from static equilibrium
+
+
+@dataclass
 class System:
     """A built Exudyn system with what the analyses need to know about it.
 
@@ -50,6 +65,7 @@ class System:
     reports; ``flexible``: name -> :class:`mbs.flexible.FlexibleBody`; ``tyres``: name -> tyre handle.
     ``dof_names`` / ``coordinate_index``: models described by named coordinates give the ODE2 index of
     each (the wheel loaders); models described by body motions leave them empty (the tractor).
+    ``computed``: :class:`ComputedChannel` s, read after the sensor channels and before ``derived``.
     """
 
     name: str
@@ -70,6 +86,7 @@ class System:
     flexible: dict = field(default_factory=dict)
     tyres: dict = field(default_factory=dict)
     points: dict = field(default_factory=dict)
+    computed: list[ComputedChannel] = field(default_factory=list)
     # called with mbs after the static solve, before any motion (a rolling tyre's patch held at rest)
     after_static: list = field(default_factory=list)
     # free motions of the moving system (a vehicle rolling on slip tyres drifts in x, y and heading): the
@@ -99,6 +116,16 @@ class System:
             if ch.relative_to_static:
                 values = values - self.static_values.get(ch.name, 0.0)
             out[ch.name] = values
+        stored = {}                     # computed channels share their sensors: read each once
+        for cc in self.computed:
+            for s in cc.sensors:
+                if s not in stored:
+                    stored[s] = np.asarray(self.mbs.GetSensorStoredData(s))
+            if time is None:
+                time = stored[cc.sensors[0]][:, 0]
+            out[cc.name] = np.asarray(cc.fn(time, *(stored[s][:, 1:] for s in cc.sensors)), float)
+            if cc.relative_to_static:
+                out[cc.name] = out[cc.name] - self.static_values.get(cc.name, 0.0)
         for name, fn in self.derived.items():
             out[name] = fn(out)
         for name, fn in self.inputs.items():
@@ -111,6 +138,10 @@ class System:
         for ch in self.channels:
             v = np.atleast_1d(self.mbs.GetSensorValues(ch.sensor))
             vals[ch.name] = float(ch.static_scale * ch.scale * v[ch.component])
+        t = np.array([float(self.mbs.systemData.GetTime())])
+        for cc in self.computed:
+            outputs = [np.atleast_2d(np.asarray(self.mbs.GetSensorValues(s), float)) for s in cc.sensors]
+            vals[cc.name] = float(np.asarray(cc.fn(t, *outputs))[0])
         return vals
 
     def release(self) -> None:

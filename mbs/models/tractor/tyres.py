@@ -125,8 +125,9 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
                 raise InputError("tyre.model = 'flexible-ring' takes a constant speed, not a speed profile")
             h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), gravity_m_s2=GRAVITY_M_S2,
                            **{k: v for k, v in kw.items() if k != "travel"})
-        else:
-            h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), **kw)
+        else:   # forces from the twin after the run: a force sensor re-evaluates the tyre every step
+            h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), **kw,
+                           force_channels="sensor" if kin["travel"] is not None else "twin")
         if el.mode == "python":
             fn = _python_tyre(h)
             mbs.SetObjectParameter(h.object_number, "springForceUserFunction", fn)
