@@ -22,11 +22,14 @@ def _tyre_variant(tmp_path, **values):
     for name in TYRES:
         shutil.copy(DATA_DIR / f"{name}_vertical.csv", tmp_path)
         text = (DATA_DIR / f"{name}.toml").read_text()
+        start = text.index("\n[rigid_ring]")              # change the [rigid_ring] table only
+        end = text.index("\n[", start + 1)
+        table = text[start:end]
         for key, fn in values.items():
-            text, n = re.subn(rf"^({key} = {{ value = )([0-9.eE+-]+)", lambda m: m.group(1) + repr(fn(float(m.group(2)))),
-                              text, flags=re.M)
+            table, n = re.subn(rf"^({key} = {{ value = )([0-9.eE+-]+)", lambda m: m.group(1) + repr(fn(float(m.group(2)))),
+                               table, flags=re.M)
             assert n == 1, key
-        (tmp_path / f"{name}.toml").write_text(text)
+        (tmp_path / f"{name}.toml").write_text(text[:start] + table + text[end:])
     return {"tyre.front_properties": str(tmp_path / f"{TYRES[0]}.toml"),
             "tyre.rear_properties": str(tmp_path / f"{TYRES[1]}.toml")}
 
