@@ -5,9 +5,7 @@ the time-grid table, and the tyre force computed after the run against a force s
 import numpy as np
 import pytest
 import exudyn as exu
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
-from exudyn.itemInterface import (MarkerNodeCoordinate, Node1D, NodePointGround, ObjectConnectorCoordinateSpringDamper,
-                                  ObjectMass1D, SensorBody, SensorObject)
+from exudyn.itemInterface import SensorBody, SensorObject
 
 from mbs import models, road_input
 from mbs.models import wheel_loader_half as W
@@ -69,14 +67,8 @@ def test_simplifying_keeps_the_input():
 
 def compiled(contact, k, c, unilateral):
     """The tyre's compiled law as an Exudyn function one can evaluate at any state."""
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    g = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
-    n = mbs.AddNode(Node1D(referenceCoordinates=[0.0]))
-    mbs.AddObject(ObjectMass1D(nodeNumber=n, mass=1.0))
-    co = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
-        markerNumbers=[g, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))], stiffness=k, damping=c))
-    fn = CreateSymbolicUserFunction(mbs, PC._force_function(contact, k, c, unilateral), "springForceUserFunction", co)
+    from coordinate_rig import coordinate_spring
+    mbs, co, fn, SC = coordinate_spring(PC._force_function(contact, k, c, unilateral), k, c)
     mbs.Assemble()
     return lambda t, dl, dlt, off: fn.Evaluate(mbs, float(t), int(co), float(dl), float(dlt), k, c, float(off)), (SC, fn)
 

@@ -2,10 +2,6 @@
 
 import numpy as np
 import pytest
-import exudyn as exu
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
-from exudyn.itemInterface import (MarkerNodeCoordinate, NodePointGround, Node1D, ObjectMass1D,
-                                  ObjectConnectorCoordinateSpringDamper, SensorObject)
 
 from mbs.errors import InputError
 from mbs.symbolic_curves import check_table, interpolate, piecewise_linear
@@ -21,14 +17,8 @@ def test_compiled_table_equals_numpy_interpolation_between_and_beyond_points():
     rng = np.random.default_rng(1)
     xs = np.cumsum(rng.uniform(0.01, 0.1, 513))
     ys = rng.normal(size=xs.size)
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    g = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
-    n = mbs.AddNode(Node1D(referenceCoordinates=[0.0]))
-    mbs.AddObject(ObjectMass1D(nodeNumber=n, mass=1.0))
-    co = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
-        markerNumbers=[g, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))], stiffness=1.0))
-    fn = CreateSymbolicUserFunction(mbs, _force_factory(xs, ys), "springForceUserFunction", co)
+    from coordinate_rig import coordinate_spring
+    mbs, co, fn, SC = coordinate_spring(_force_factory(xs, ys))
     mbs.SetObjectParameter(co, "springForceUserFunction", fn)
     mbs.Assemble()
     t = np.concatenate([np.linspace(xs[0] - 1, xs[-1] + 1, 4001), xs])
