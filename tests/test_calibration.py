@@ -205,3 +205,17 @@ def test_differential_evolution_then_least_squares(tmp_path):
     assert case.method == "differential-evolution"
     res = calibration.calibrate(case, tmp_path / "out", workers=1, progress=False)
     assert res.values["boom.stiffness_N_per_m"] == pytest.approx(truth["boom.stiffness_N_per_m"], rel=1e-4)
+
+
+def test_the_shipped_table6_case_is_the_papers_table():
+    """data/calibration/tractor_table6.toml carries the 14 modes of data/paper_results/tractor.toml (the
+    decoded Table 6) with their frequencies and damping ratios, and loads (every key and body checked)."""
+    from mbs.calibration.case import load_case
+    from mbs.models import DATA_DIR
+    from mbs.readers.toml_tables import read_toml
+    case = load_case("tractor-table6")
+    paper = read_toml(DATA_DIR / "paper_results" / "tractor.toml", "paper")["mode"]
+    assert [m.frequency_hz for m in case.modes] == [q["frequency_Hz"] for q in paper]
+    assert [m.damping_ratio for m in case.modes] == pytest.approx([q["damping_ratio_pct"] / 100 for q in paper],
+                                                                  abs=5e-5)
+    assert case.overrides["tyre.model"] == "rigid-ring" and len(case.parameters) == 12
