@@ -134,3 +134,17 @@ def test_flexible_ring_tractor_statics_carry_the_weight_through_rims_and_belts()
     belts = 2 * (105.0 + 45.0) * G
     assert flex["tyre_load_sum_N"] + belts == pytest.approx(env["total_weight_N"], rel=1e-6)
     assert set(flex["tyre_loads_N"]) == {"front_left", "front_right", "rear_left", "rear_right"}
+
+
+def test_flexible_ring_pitch_shift_is_the_slip_damping():
+    """Switched: the flexible ring's contact nodes have slip damping C/V without a tread spring in series,
+    so at 6 km/h they are as good as pinned fore and aft and body pitch sits at 5.1 Hz; at 96 km/h (16 x
+    less damping) it is back within 2 % of the enveloped tyre's 3.38 Hz (measured 3.40)."""
+    def pitch(overrides):
+        res = models.get("tractor", overrides=overrides).modes(f_max_hz=6, energies=False)
+        return [m.frequency_hz for m in res.modes if m.description.startswith("tractor body pitch")][0]
+    env = pitch({})
+    slow = pitch({"tyre.model": "flexible-ring"})
+    fast = pitch({"tyre.model": "flexible-ring", "ride.speed_km_h": 96.0})
+    assert slow > 1.3 * env
+    assert fast == pytest.approx(env, rel=0.02)
