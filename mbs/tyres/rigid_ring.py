@@ -171,7 +171,7 @@ class RigidRingTyre(EnvelopedRadialTyre):
                                 profile.description + " (rigid-ring residual levels)")
 
     # ---------------------------------------------------------------------------------- Exudyn
-    def build(self, mbs, wheel_marker: int, road, *, rim_body: int = None, load_N: float | None = None,
+    def build(self, mbs, wheel_marker: int, road, *, load_N: float | None = None,
               gravity=(0.0, 0.0, -GRAVITY_M_S2), lateral_axis: int = 1, **kw) -> TyreHandle:
         """Add belt, sidewall, residual contact and tread/slip elements acting on the rim.
 
@@ -182,7 +182,8 @@ class RigidRingTyre(EnvelopedRadialTyre):
         """
         import exudyn as exu
         from exudyn.itemInterface import (MarkerBodyPosition, MarkerBodyRigid, MarkerNodeCoordinate,
-                                          MarkerNodePosition, NodePoint, ObjectConnectorCartesianSpringDamper,
+                                          MarkerNodePosition, NodePoint, NodePointGround,
+                                          ObjectConnectorCartesianSpringDamper,
                                           ObjectConnectorCoordinate, ObjectConnectorRigidBodySpringDamper,
                                           ObjectGenericODE2, ObjectMassPoint, SensorObject)
         from exudyn.rigidBodyUtilities import RigidBodyInertia
@@ -209,37 +210,29 @@ class RigidRingTyre(EnvelopedRadialTyre):
             name=f"{name} sidewall", markerNumbers=[wheel_marker, m_belt],
             stiffness=np.diag(r.sidewall_stiffness).tolist(), damping=np.diag(r.sidewall_damping).tolist(),
             offset=[0.0] * 6))      # unstrained with the belt centre on the rim centre
-        # residual vertical contact: the enveloping element on the belt centre with the residual law
+        # residual vertical contact: the enveloping element on the belt centre with the residual law and the
+        # enveloped profile moved to the residual levels (the element finds its road span as for any tyre)
         contact = copy.copy(self)
         contact.vertical = self.residual
-        profile = kw.pop("profile", None)
-        if profile is None:
-            ckw = {k: kw[k] for k in ("side", "x_range") if k in kw}
-            x0 = kw.get("x_start_m")
-            x0 = float(centre[0]) if x0 is None else float(x0)
-            xr = ckw.get("x_range")
-            if xr is None and kw.get("travel") is not None:
-                xr = (x0 - self.radius_m, x0 + float(np.max(kw["travel"][1])) + self.radius_m)
-            if xr is None and kw.get("contact") == "time" and kw.get("end_time_s"):
-                xr = (x0 - self.radius_m, x0 + float(kw.get("speed_m_s", 0.0)) * float(kw["end_time_s"]) + self.radius_m)
-            profile = EnvelopedRadialTyre.road_profile(self, road, ckw.get("side", "left"), xr,
-                                                       step_m=getattr(road, "profile_step_m", None))
-        handle = EnvelopedRadialTyre.build(contact, mbs, m_belt_pos, road, profile=self.residual_profile(profile),
-                                           **kw)
+        contact.road_profile = lambda road, side="left", x_range=None, step_m=None: self.residual_profile(
+            EnvelopedRadialTyre.road_profile(self, road, side, x_range, step_m))
+        if kw.get("profile") is not None:
+            kw["profile"] = self.residual_profile(kw["profile"])
+        handle = EnvelopedRadialTyre.build(contact, mbs, m_belt_pos, road, **kw)
         handle.tyre = contact
         # tread springs at the belt's contact point, R - d_res below its centre
         arm = self.radius_m - self.residual_deflection(load)
         patch_c = belt_c - [0.0, 0.0, arm]
         m_tread = mbs.AddMarker(MarkerBodyPosition(bodyNumber=belt, localPosition=[0.0, 0.0, -arm]))
-        ground = self._ground_body(mbs)
-        m_ground = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=list(patch_c)))
+        road_point = mbs.AddNode(NodePointGround(referenceCoordinates=list(patch_c)))
+        m_ground = mbs.AddMarker(MarkerNodePosition(nodeNumber=road_point))
         kcx, kcy = r.tread_stiffness_N_per_m
         ccx, ccy = r.tread_damping_N_s_per_m
         travel = kw.get("travel") if kw.get("contact") == "time" else None
         V = float(kw.get("speed_m_s", 0.0)) if kw.get("contact") == "time" else 0.0
         if travel is not None:
             V = max(float(np.min(travel[2])), MIN_SLIP_SPEED_M_S)    # the slip elements are needed
-        extra = []
+        slip = None
         if V <= 0.0:
             tread = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
                 name=f"{name} tread", markerNumbers=[m_ground, m_tread], stiffness=[kcx, kcy, 0.0],
@@ -270,9 +263,8 @@ class RigidRingTyre(EnvelopedRadialTyre):
                 mbs.SetObjectParameter(slip, "springForceUserFunction", fn)
                 handle.keepalive.append(fn)
             # P stays at road level (its vertical coordinate locked to the ground)
-            gn = mbs.AddNode(exu.itemInterface.NodePointGround(referenceCoordinates=list(patch_c)))
             mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[
-                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=gn, coordinate=2)),
+                mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=road_point, coordinate=2)),
                 mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nP, coordinate=2))]))
             # heading term of the lateral slip: force C_alpha psi on P (psi ~ 2 e3 of the belt's Euler
             # parameters at small angles); non-symmetric, no reaction on the belt (that goes through the tread)
@@ -281,7 +273,6 @@ class RigidRingTyre(EnvelopedRadialTyre):
             K[1, 3 + 6] = -2.0 * Ca             # generic ODE2: M q'' + K q = f, so the force is -K q
             mbs.AddObject(ObjectGenericODE2(nodeNumbers=[nP, belt_node], massMatrix=np.zeros_like(K),
                                             stiffnessMatrix=K, dampingMatrix=np.zeros_like(K)))
-            extra = [slip]
         sw_sensor = mbs.AddSensor(SensorObject(objectNumber=sidewall, outputVariableType=OV.ForceLocal,
                                                storeInternal=True))
         tread_sensor = mbs.AddSensor(SensorObject(objectNumber=tread, outputVariableType=OV.Force,
@@ -293,17 +284,8 @@ class RigidRingTyre(EnvelopedRadialTyre):
                                              Channel(f"{name}_tread_longitudinal_N", tread_sensor, 0, scale=-1.0),
                                              Channel(f"{name}_tread_lateral_N", tread_sensor, 1, scale=-1.0)]
         handle.ring = {"belt": belt, "belt_node": belt_node, "sidewall": sidewall, "tread": tread,
-                       "slip": extra[0] if extra else None, "belt_marker": m_belt}
+                       "slip": slip, "belt_marker": m_belt}
         return handle
-
-    @staticmethod
-    def _ground_body(mbs):
-        """The system's ground object (the first ObjectGround), created if there is none."""
-        from exudyn.itemInterface import ObjectGround
-        for i in range(mbs.systemData.NumberOfObjects()):
-            if mbs.GetObject(i)["objectType"] == "Ground":
-                return i
-        return mbs.AddObject(ObjectGround())
 
 
 def _start_rolling_factory(slip, k_stand, k_roll):
