@@ -123,6 +123,10 @@ def test_the_extra_damping_is_the_rolling_slip():
         assert rest[key] < 1.5 * env[key]
         assert rolling[key] > 3 * rest[key]
     assert models.get("tractor", overrides=RING).modes(f_max_hz=1, rolling=False).rolling_speed_km_h is None
+    assert models.get("tractor", overrides=RING).modes(f_max_hz=1, energies=False).rolling_speed_km_h == 6.0
+    flex = models.get("tractor", overrides={"tyre.model": "flexible-ring"})
+    assert flex.modes(f_max_hz=1, energies=False).rolling_speed_km_h == 6.0        # its slip damping is C / V too
+    assert models.get("tractor").modes(f_max_hz=1, energies=False).rolling_speed_km_h is None
 
 
 def test_flexible_ring_tractor_statics_carry_the_weight_through_rims_and_belts():

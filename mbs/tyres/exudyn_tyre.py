@@ -95,6 +95,9 @@ class Tyre(ABC):
     ring, belt dynamics, slip) implements the same methods.
     """
 
+    #: the tyre's law depends on the rolling speed (slip damping C / V): its modes are those at a speed
+    SPEED_DEPENDENT = False
+
     def __init__(self, properties: TyreProperties | str, pressure_bar: float | None = None, *,
                  damping_N_s_per_m: float | None = None, name: str | None = None):
         if isinstance(properties, TyreProperties):

@@ -566,6 +566,11 @@ class FlexibleRingHandle:
     def profile(self):
         return self.road
 
+    @property
+    def unlisted_mass_kg(self) -> float:
+        """The belt's mass: in one GenericODE2, which a scan of mass objects does not see."""
+        return self.tyre.ring.belt_mass_kg
+
     def contact_x(self, t, wheel_x):
         t, wheel_x = np.asarray(t, float), np.asarray(wheel_x, float)
         if self.contact == "position":
@@ -576,6 +581,8 @@ class FlexibleRingHandle:
 # ------------------------------------------------------------------------------------------ tyre
 class FlexibleRingTyre(Tyre):
     """The flexible-ring tyre (module docstring); parameters from the file's ``[flexible_ring]`` table."""
+
+    SPEED_DEPENDENT = True
 
     def __init__(self, properties, pressure_bar=None, *, damping_N_s_per_m=None, name=None,
                  node_count: int | None = None):

@@ -88,6 +88,8 @@ class RingParameters:
 class RigidRingTyre(EnvelopedRadialTyre):
     """The rigid-ring tyre (module docstring).  Needs the tyre file's ``[rigid_ring]`` table."""
 
+    SPEED_DEPENDENT = True
+
     def __init__(self, properties, pressure_bar=None, *, damping_N_s_per_m=None, name=None):
         super().__init__(properties, pressure_bar, damping_N_s_per_m=damping_N_s_per_m, name=name)
         t = self.properties.section("rigid_ring", needed_by=f"tyre model '{MODEL_NAME}'")

@@ -119,14 +119,14 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     tyre_channels = [c for h in handles.values() for c in h.channels]
     channels = _sensors(asm, p) + [c for c in tyre_channels if isinstance(c, Channel)]
     mbs.Assemble()
+    switches = [h.after_static for h in handles.values() if getattr(h, "after_static", None)]
     return System(NAME, p, SC, mbs, channels=channels, end_time_s=end_time_s, keepalive=asm.elements.keepalive,
                   bodies=asm.bodies, elements=asm.elements, flexible=asm.flexible, tyres=handles, points=asm.points,
-                  computed=[c for c in tyre_channels if isinstance(c, ComputedChannel)],
-                  after_static=[h.after_static for h in handles.values() if getattr(h, "after_static", None)],
-                  drift_motions=3 if any(getattr(h, "after_static", None) for h in handles.values()) else 0,
-                  rolling_speed_km_h=(kin["speed_m_s"] * 3.6 if any(getattr(h, "ring", None) for h in handles.values())
-                                      and rolling and speed_profile is None else None),
-                  unlisted_mass_kg=sum(h.tyre.ring.belt_mass_kg for h in handles.values() if hasattr(h, "belt_nodes")))
+                  computed=[c for c in tyre_channels if isinstance(c, ComputedChannel)], after_static=switches,
+                  drift_motions=3 if switches else 0,     # tyres that roll off their patch: x, y, heading
+                  rolling_speed_km_h=(kin["speed_m_s"] * 3.6 if rolling and speed_profile is None
+                                      and any(h.tyre.SPEED_DEPENDENT for h in handles.values()) else None),
+                  unlisted_mass_kg=sum(getattr(h, "unlisted_mass_kg", 0.0) for h in handles.values()))
 
 
 def _sensors(asm, p):

@@ -21,10 +21,10 @@ import numpy as np
 import exudyn as exu
 from exudyn.itemInterface import ObjectConnectorCartesianSpringDamper
 
+from mbs.constants import GRAVITY_M_S2
 from mbs.errors import InputError
 from mbs.roads.base import Road, check_side
 from mbs.tyres import EnvelopedRadialTyre, PointFollowerTyre
-from mbs.constants import GRAVITY_M_S2
 from mbs.tyres.flexible_ring import FlexibleRingTyre
 from mbs.tyres.rigid_ring import RigidRingTyre
 
@@ -57,7 +57,7 @@ def width_m(p, axle: str) -> float:
 
 
 def rim_mass_kg(p, axle: str) -> float:
-    """The wheel's mass on the rim body: all of it, or less the belt for the rigid-ring tyre."""
+    """The wheel's mass on the rim body: all of it, or less the belt for the belt tyres (rigid and flexible ring)."""
     tyre = tyre_model(p, axle)
     belt = tyre.ring.belt_mass_kg if isinstance(tyre, (RigidRingTyre, FlexibleRingTyre)) else 0.0
     return p[f"{axle}_wheel.mass_kg"] - belt
