@@ -24,7 +24,7 @@ class TargetRow:
 def element_share(groups: dict, elements) -> float:
     total = 0.0
     for e in elements:
-        total += sum(v for g, v in groups.items() if g == e or g.startswith(e + " ") or e in g)
+        total += sum(v for g, v in groups.items() if e in g)      # 'tyre' matches 'tyre front' too
     return min(total, 1.0)
 
 

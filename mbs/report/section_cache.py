@@ -39,10 +39,6 @@ def key(module: str, quick: bool, overrides: dict, studies: dict) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
-def _files(root: Path) -> set[str]:
-    return {p.relative_to(root).as_posix() for p in root.rglob("*") if p.is_file()}
-
-
 def restore(runs_dir: Path, name: str, k: str, out: Path) -> str | None:
     """The section's Markdown, its files copied into ``out``, if it was kept with key ``k``; else None."""
     d = Path(runs_dir) / DIR / name
@@ -60,9 +56,9 @@ def restore(runs_dir: Path, name: str, k: str, out: Path) -> str | None:
 
 def draw(runs_dir: Path, name: str, k: str, out: Path, draw_section) -> str:
     """``draw_section()`` (writing into ``out``, returning Markdown), then kept under key ``k``."""
-    before = _files(out)
+    before = set(output.staged_files(out))
     markdown = draw_section()
-    written = sorted(_files(out) - before)
+    written = sorted(set(output.staged_files(out)) - before)
     try:
         with output.replace_directory(Path(runs_dir) / DIR / name) as tmp:
             for f in written:
