@@ -55,6 +55,14 @@ def group_of(name: str) -> str:
     return name
 
 
+def group_shares(shares: dict[str, float]) -> dict[str, float]:
+    """Per-element shares (of strain energy, say) summed over each element's group (:func:`group_of`)."""
+    out: dict[str, float] = {}
+    for name, v in shares.items():
+        out[group_of(name)] = out.get(group_of(name), 0.0) + v
+    return out
+
+
 def _attach(mbs, elements, item, fn, python_fn=None):
     if elements.mode == "python":
         mbs.SetObjectParameter(item, "springForceUserFunction", python_fn)

@@ -22,7 +22,7 @@ import exudyn as exu
 import numpy as np
 
 from mbs import linear, solver
-from mbs.force_elements import group_of
+from mbs.force_elements import group_shares
 
 AXES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 # Exudyn node types of the pitch-plane models (x forward, y up): coordinate k -> axis
@@ -212,9 +212,7 @@ def _participation(system, N, M, vec):
 
 
 def _resonant(share, threshold):
-    grouped: dict[str, float] = {}
-    for name, v in share.items():
-        grouped[group_of(name)] = grouped.get(group_of(name), 0.0) + v
+    grouped = group_shares(share)
     return [g for g, v in sorted(grouped.items(), key=lambda kv: -kv[1]) if v >= threshold]
 
 

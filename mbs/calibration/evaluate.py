@@ -4,7 +4,7 @@ runner can store it, resume it and send it to a worker process or a Dask worker.
 from __future__ import annotations
 
 from mbs import models
-from mbs.force_elements import group_of
+from mbs.force_elements import group_shares
 
 
 def _get(result: dict, quantity: str):
@@ -23,9 +23,7 @@ def evaluate(model: str, overrides: dict, variant=None, f_max_hz: float = 30.0, 
     m = models.get(model, overrides, variant=variant)
     out_modes = []
     for mode in (m.modes(f_max_hz, energies=energies).modes if modes else []):
-        groups: dict[str, float] = {}
-        for name, share in mode.strain_energy_share.items():
-            groups[group_of(name)] = groups.get(group_of(name), 0.0) + share
+        groups = group_shares(mode.strain_energy_share)
         out_modes.append({"frequency_hz": mode.frequency_hz, "damping_ratio": mode.damping_ratio,
                       "description": mode.description,
                       "body_motion": {b: {a: float(v) for a, v in ax.items() if v > 0}
