@@ -193,7 +193,7 @@ def ring_parameters(properties, pressure_bar: float, node_count: int | None = No
 def ring_frequencies_hz(rp: RingParameters, n: int) -> tuple[float, float]:
     """Continuum ring on its sidewall foundation, rim fixed, no contact: the two frequencies of wave number
     n (lower, upper), Hz.  n = 0: (tangential, radial) sorted."""
-    EA, EI, R, T0 = rp.extensional_stiffness_N, rp.bending_stiffness_N_m2, rp.belt_radius_m, rp.hoop_tension_N
+    EA, EI, R = rp.extensional_stiffness_N, rp.bending_stiffness_N_m2, rp.belt_radius_m
     T0 = rp.pressure_Pa * rp.belt_width_m * R       # continuum: the discrete cos(pi/N) -> 1
     kr, kt = rp.sidewall_radial_N_per_m2, rp.sidewall_tangential_N_per_m2
     Kww = EA / R**2 + EI * n**4 / R**4 + T0 * (n * n - 1) / R**2 + kr
@@ -455,6 +455,12 @@ def _held_rim_stiffness(rp: RingParameters) -> np.ndarray:
     return K
 
 
+def _contact_nodes(rp: RingParameters) -> np.ndarray:
+    """Indices of the belt nodes that carry a tread contact: within CONTACT_HALF_ANGLE_DEG of the bottom."""
+    th = np.angle(np.exp(1j * rp.theta))
+    return np.flatnonzero(np.abs(th) <= math.radians(CONTACT_HALF_ANGLE_DEG) + 1e-9)
+
+
 def static_contact(rp: RingParameters, road: BlockRoad, x_road_m: float, centre_height_m: float,
                    u0=None, tol_m: float = 1e-11, max_iter: int = 100) -> StaticContact:
     """Belt equilibrium for a rim held at ``centre_height_m`` above the road datum with the road coordinate
@@ -465,7 +471,7 @@ def static_contact(rp: RingParameters, road: BlockRoad, x_road_m: float, centre_
     N = rp.node_count
     th = rp.theta
     P = rp.unloaded_radius_m * np.column_stack([np.sin(th), -np.cos(th)])   # tread points, u = 0
-    cidx = np.flatnonzero(np.abs(np.angle(np.exp(1j * th))) <= math.radians(CONTACT_HALF_ANGLE_DEG) + 1e-9)
+    cidx = _contact_nodes(rp)
     q = np.zeros(2 * N) if u0 is None else np.asarray(u0, float).ravel().copy()
     it = 0
 
@@ -563,19 +569,9 @@ class FlexibleRingHandle:
     keepalive: list = field(default_factory=list)
 
     @property
-    def profile(self):
-        return self.road
-
-    @property
     def unlisted_mass_kg(self) -> float:
         """The belt's mass: in one GenericODE2, which a scan of mass objects does not see."""
         return self.tyre.ring.belt_mass_kg
-
-    def contact_x(self, t, wheel_x):
-        t, wheel_x = np.asarray(t, float), np.asarray(wheel_x, float)
-        if self.contact == "position":
-            return wheel_x + 0.0 * t
-        return self.x_start_m + self.speed_m_s * t + (wheel_x - self.x_ref_m)
 
 
 # ------------------------------------------------------------------------------------------ tyre
@@ -621,8 +617,7 @@ class FlexibleRingTyre(Tyre):
         return self.ring.tread_thickness_m * np.column_stack([np.sin(th), -np.cos(th)])
 
     def contact_node_indices(self) -> np.ndarray:
-        th = np.angle(np.exp(1j * self.ring.theta))
-        return np.flatnonzero(np.abs(th) <= math.radians(CONTACT_HALF_ANGLE_DEG) + 1e-9)
+        return _contact_nodes(self.ring)
 
     def build(self, mbs, wheel_marker: int, road, *, side: str = "left", x_range=None, up_axis: int = 2,
               contact: str = "time", x_start_m: float | None = None, speed_m_s: float = 0.0,
