@@ -59,6 +59,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from mbs.errors import InputError
+from mbs.tyres.generator import sidewall_pressure_scale
 from mbs.model import Channel
 from mbs.symbolic_curves import drop_collinear, interpolate, piecewise_linear
 from mbs.tyres.contact import road_table
@@ -169,12 +170,8 @@ def ring_parameters(properties, pressure_bar: float, node_count: int | None = No
     if not rim_r < R < R0:
         raise InputError(f"{path}: flexible_ring.belt_radius_m = {R:g} m: expected between the rim radius "
                          f"{rim_r:g} m and the unloaded radius {R0:g} m (the tread lies outside the belt)")
-    p_ref = properties.reference_pressure_bar
-    p0 = s["sidewall_pressure_offset_bar"]
-    if not p0 < min(p_ref, pressure_bar):
-        raise InputError(f"{path}: flexible_ring.sidewall_pressure_offset_bar = {p0:g} bar: expected below the "
-                         f"pressure ({pressure_bar:g} bar) and the reference pressure ({p_ref:g} bar)")
-    scale = (pressure_bar - p0) / (p_ref - p0)
+    scale = sidewall_pressure_scale(f"{path}: flexible_ring.sidewall_pressure_offset_bar", pressure_bar,
+                                    properties.reference_pressure_bar, s["sidewall_pressure_offset_bar"])
     return RingParameters(
         node_count=N, belt_mass_kg=s["belt_mass_kg"], belt_radius_m=R, unloaded_radius_m=R0,
         belt_width_m=s["belt_width_m"], pressure_Pa=pressure_bar * BAR_PA,

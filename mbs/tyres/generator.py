@@ -25,6 +25,16 @@ def stiffness_law(pressure_bar, stiffness_at_reference_N_per_m, reference_pressu
     return stiffness_at_reference_N_per_m * (p - pressure_offset_bar) / (reference_pressure_bar - pressure_offset_bar)
 
 
+def sidewall_pressure_scale(where: str, pressure_bar: float, reference_pressure_bar: float,
+                            pressure_offset_bar: float) -> float:
+    """k(p) / k(p_ref) of :func:`stiffness_law` for a belt tyre's sidewall; ``where`` ('FILE: table.key')
+    names the offset in the message when it is not below both pressures."""
+    if not pressure_offset_bar < min(pressure_bar, reference_pressure_bar):
+        raise InputError(f"{where} = {pressure_offset_bar:g} bar: expected below the pressure ({pressure_bar:g} bar) "
+                         f"and the reference pressure ({reference_pressure_bar:g} bar)")
+    return float(stiffness_law(pressure_bar, 1.0, reference_pressure_bar, pressure_offset_bar))
+
+
 def generate_family(*, reference_load_N, stiffness_at_reference_N_per_m, reference_pressure_bar,
                     pressure_offset_bar, progressivity_ratio, deflection_max_m, deflection_step_m,
                     pressures_bar=PRESSURES_BAR):

@@ -52,6 +52,7 @@ from mbs.errors import InputError
 from mbs.model import Channel
 from mbs.tyres.contact import EffectiveProfile
 from mbs.tyres.exudyn_tyre import EnvelopedRadialTyre, TyreHandle
+from mbs.tyres.generator import sidewall_pressure_scale
 from mbs.tyres.vertical import VerticalCharacteristic
 
 MODEL_NAME = "rigid-ring"
@@ -94,14 +95,10 @@ class RigidRingTyre(EnvelopedRadialTyre):
         super().__init__(properties, pressure_bar, damping_N_s_per_m=damping_N_s_per_m, name=name)
         t = self.properties.section("rigid_ring", needed_by=f"tyre model '{MODEL_NAME}'")
         path = self.properties.path
-        p_ref = self.properties.reference_pressure_bar
-        p_off = t["sidewall_pressure_offset_bar"]
-        if not p_off < min(p_ref, self.pressure_bar):
-            raise InputError(f"{path}: rigid_ring.sidewall_pressure_offset_bar = {p_off:g} must be below the "
-                             f"pressures it scales from and to ({min(p_ref, self.pressure_bar):g} bar)")
         if not t["belt_radius_m"] < self.radius_m:
             raise InputError(f"{path}: rigid_ring.belt_radius_m must be smaller than geometry.unloaded_radius_m")
-        scale = (self.pressure_bar - p_off) / (p_ref - p_off)
+        scale = sidewall_pressure_scale(f"{path}: rigid_ring.sidewall_pressure_offset_bar", self.pressure_bar,
+                                        self.properties.reference_pressure_bar, t["sidewall_pressure_offset_bar"])
         m, Rb = t["belt_mass_kg"], t["belt_radius_m"]
         Is, Id = m * Rb ** 2, 0.5 * m * Rb ** 2
         k = tuple(scale * t[f"sidewall_{n}"] for n in (
