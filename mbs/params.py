@@ -35,7 +35,7 @@ __all__ = ["FILE", "FILE_WHEN_USED", "NONNEGATIVE", "POSITIVE", "REAL", "Params"
            "load", "parse_set_options"]
 
 
-def _is_numeric(kind) -> bool:
+def is_numeric(kind) -> bool:
     return kind in (POSITIVE, NONNEGATIVE, REAL)
 
 
@@ -120,7 +120,7 @@ def apply_variant(params: Params, path: str | Path, schema: Mapping[str, object]
 def check_schema_units(schema: Mapping[str, str]) -> None:
     """Every key of a schema names its unit (used by the tests of each model's schema)."""
     for key, kind in schema.items():
-        if _is_numeric(kind) and not key.endswith(UNIT_SUFFIXES):
+        if is_numeric(kind) and not key.endswith(UNIT_SUFFIXES):
             raise InputError(f"schema key '{key}' does not end in a unit suffix {UNIT_SUFFIXES}")
 
 

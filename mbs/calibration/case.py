@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from mbs.errors import InputError
+from mbs.params import is_numeric
 from mbs.readers.toml_tables import read_toml
 
 DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "calibration"
@@ -176,7 +177,7 @@ def load_case(spec) -> CalibrationCase:
         entry = f"parameter[{i}]"
         _known(path, entry, e, {"key", "lower", "upper", "scale", "guess", "source"})
         key = e.get("key")
-        if key not in cls.SCHEMA or cls.SCHEMA[key] not in ("positive", "nonnegative", "real"):
+        if key not in cls.SCHEMA or not is_numeric(cls.SCHEMA[key]):
             raise InputError(f"{_where(path, entry)}.key: {key!r} is not a numeric parameter of model "
                              f"'{cls.NAME}'")
         lo, hi = _number(path, f"{entry}.lower", e.get("lower")), _number(path, f"{entry}.upper", e.get("upper"))
