@@ -39,7 +39,7 @@ from mbs.models import DATA_DIR
 from mbs.models.tractor.fe_structure import FEStructure
 from mbs.models.tractor.tyres import radius_m
 
-_POS, _NN = P.POSITIVE, P.NONNEGATIVE
+_POS = P.POSITIVE
 
 REFERENCE = "front axle support"
 BUSHING_MASTERS = 3
@@ -232,16 +232,8 @@ class TractorBody(FEStructure):
 
 
 STRUCTURE = TractorBody()
-SCHEMA, PARAM_FILE, NAME, SMEARED = STRUCTURE.schema, STRUCTURE.PARAM_FILE, STRUCTURE.NAME, STRUCTURE.SMEARED
+# the module-level names the tractor, the studies and the tests use
+SCHEMA, PARAM_FILE = STRUCTURE.schema, STRUCTURE.PARAM_FILE
 load_params, build, for_tractor, params_for = (STRUCTURE.load_params, STRUCTURE.build, STRUCTURE.for_tractor,
                                                STRUCTURE.params_for)
-attachment_points, parts, materials = STRUCTURE.attachment_points, STRUCTURE.parts, STRUCTURE.materials
-calibrate_nonstructural, full_matrices = STRUCTURE.calibrate_nonstructural, STRUCTURE.full_matrices
-
-
-def reference_interface(fp) -> str:
-    return STRUCTURE.reference(fp)
-
-
-def interface_of(name: str, fp) -> tuple[str, str, int]:
-    return STRUCTURE.interface_of(name, fp)
+attachment_points, parts = STRUCTURE.attachment_points, STRUCTURE.parts

@@ -200,8 +200,8 @@ class Cabin(FEStructure):
 
 
 STRUCTURE = Cabin()
-SCHEMA, PARAM_FILE, NAME, SMEARED = STRUCTURE.schema, STRUCTURE.PARAM_FILE, STRUCTURE.NAME, STRUCTURE.SMEARED
+# the module-level names the tractor, the studies and the tests use
+SCHEMA, PARAM_FILE = STRUCTURE.schema, STRUCTURE.PARAM_FILE
 load_params, build, for_tractor, params_for = (STRUCTURE.load_params, STRUCTURE.build, STRUCTURE.for_tractor,
                                                STRUCTURE.params_for)
-attachment_points, parts, materials = STRUCTURE.attachment_points, STRUCTURE.parts, STRUCTURE.materials
-calibrate_nonstructural, full_matrices = STRUCTURE.calibrate_nonstructural, STRUCTURE.full_matrices
+attachment_points, parts = STRUCTURE.attachment_points, STRUCTURE.parts
