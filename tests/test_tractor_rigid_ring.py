@@ -62,8 +62,8 @@ def test_modes_at_ride_speed():
     pairs = [(min((m for m in body if m.description == b.description),
                   key=lambda m: abs(m.frequency_hz - b.frequency_hz)), b) for b in ref]
     for a, b in pairs:
-        # measured: at most +2.1 % (body sway 1.104 -> 1.127 Hz, near the lateral slip lag's corner
-        # V / (2 pi sigma) = 0.65 Hz at 6 km/h), the rest within 1.1 % (body surge 1.525 -> 1.541 Hz)
+        # measured: at most +2.1 % (body sway 1.104 -> 1.127 Hz; 1.126 Hz with the rings at rest, so not
+        # the slip), the rest within 1.1 % (body surge 1.525 -> 1.541 Hz)
         assert a.frequency_hz == pytest.approx(b.frequency_hz, rel=0.03)
     surge = [(a, b) for a, b in pairs if "surge" in b.description and "body" in b.description]
     assert surge and all(a.damping_ratio > 1.5 * b.damping_ratio for a, b in surge)
