@@ -238,10 +238,10 @@ def cmd_report(args) -> int:
     output.check_directory(args.out)
     try:
         overrides = parse_set_options(args.set)
-        if overrides:
-            models.load_params("tractor", overrides=overrides)      # a bad key or value fails before any run
+        if overrides or args.variant:      # a bad key, value or variant file fails before any run
+            models.load_params("tractor", overrides=overrides, variant=args.variant)
         index = build_report(args.out, quick=args.quick, workers=args.workers, scheduler=args.scheduler,
-                             resume=args.resume, overrides=overrides)
+                             resume=args.resume, overrides=overrides, variant=args.variant)
     except (ImportError, ConnectionError, OSError) as exc:
         if args.scheduler is None or isinstance(exc, InputError):
             raise
@@ -340,6 +340,9 @@ def parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("report", help="every figure and table of the project into reports/")
     sp.add_argument("--out", default="reports", metavar="DIR")
     sp.add_argument("--quick", action="store_true", help="shorter runs and fewer cases (what the tests run)")
+    sp.add_argument("--variant", metavar="NAME|FILE",
+                    help="a tractor variant file under every tractor section, e.g. the variant.toml that "
+                         "mbs calibrate wrote, or a name in data/variants (--set goes on top)")
     sp.add_argument("--scheduler", metavar="ADDRESS",
                     help='run the study cases on this Dask scheduler, e.g. tcp://host:8786 (pip install "tractor-ride[dask]")')
     sp.add_argument("--workers", type=int, metavar="N",

@@ -218,4 +218,23 @@ def test_the_shipped_table6_case_is_the_papers_table():
     assert [m.frequency_hz for m in case.modes] == [q["frequency_Hz"] for q in paper]
     assert [m.damping_ratio for m in case.modes] == pytest.approx([q["damping_ratio_pct"] / 100 for q in paper],
                                                                   abs=5e-5)
-    assert case.overrides["tyre.model"] == "rigid-ring" and len(case.parameters) == 12
+    assert case.overrides["tyre.model"] == "rigid-ring" and len(case.parameters) >= 12
+
+
+def test_a_calibrated_variant_carries_the_case_settings_and_feeds_the_report(tmp_path):
+    """The variant that mbs calibrate writes holds the case's [overrides] (the calibrated values hold with
+    them), loads as a variant, and mbs report --variant runs every tractor section on it, --set on top."""
+    from types import SimpleNamespace
+    from mbs.calibration.case import load_case
+    from mbs.report import tractor_overrides
+    from mbs.report.calibration import variant_text
+    case = load_case("tractor-table6")
+    values = {p.key: p.guess * 1.1 for p in case.parameters}
+    result = SimpleNamespace(case=case, values=values, held={}, at_bound={}, cost_start=2.0, cost=1.0, evaluations=3)
+    path = tmp_path / "variant.toml"
+    path.write_text(variant_text(result))
+    ov = tractor_overrides({"tyre.damping_factor": 0.7}, str(path))
+    assert ov["tyre.model"] == "rigid-ring"
+    assert ov["body.roll_inertia_kg_m2"] == pytest.approx(values["body.roll_inertia_kg_m2"])
+    assert ov["tyre.damping_factor"] == 0.7
+    assert models.load_params("tractor", variant=str(path))["seat.suspension_stiffness_factor"] == pytest.approx(1.1)

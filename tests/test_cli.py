@@ -100,3 +100,11 @@ def test_comfort_command_on_a_sine_gives_the_closed_form(tmp_path, capsys):
     assert res["aw"] == pytest.approx(expected, rel=0.01)   # the 0.4 Hz high-pass start transient: < 1 %
     assert {"aw", "vdv", "mtvv", "crest_factor", "comfort", "bands"} <= set(res)
     assert main(["comfort", str(tmp_path / "s.csv"), "--column", "missing_m_s2"]) == 2
+
+
+def test_report_refuses_a_bad_variant_before_any_run(tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["report", "--quick", "--variant", str(tmp_path / "nope.toml"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nope.toml" in err[0] and "variant" in err[0]
+    assert not out.exists()

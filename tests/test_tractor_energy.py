@@ -8,6 +8,7 @@ import exudyn as exu
 from mbs import models, solver
 from mbs.curves import read_curve
 from mbs.models import tractor as T
+from mbs.models.tractor import characteristics
 from mbs.models.tractor.cabin import rear_static_load_N
 from mbs.constants import GRAVITY_M_S2 as G
 UNDAMPED = {
@@ -58,14 +59,11 @@ def push(mbs, body, axis: int, speed_m_s: float, velocities) -> float:
     return energy
 
 
-def stiff_seat_curve(p, path, stiffness_N_per_m=33e3):
-    """The shipped seat curve scaled to ``stiffness_N_per_m`` about the ride height (stops scaled alike)."""
-    c = read_curve(p["seat.suspension_curve"])
-    c = c.scaled(stiffness_N_per_m / float(c.slope(0.0)[0]))
-    rows = "\n".join(f"{x:.17g},{y:.17g}" for x, y in zip(c.x, c.y))
-    path.write_text(f"# the shipped seat curve scaled to {stiffness_N_per_m:g} N/m (energy test)\n"
-                    f"deflection_m,force_N\n{rows}\n")
-    return str(path)
+def stiff_seat(stiffness_N_per_m=33e3):
+    """Overrides that scale the shipped seat curve to ``stiffness_N_per_m`` about the ride height (stops alike)."""
+    p = models.load_params("tractor")
+    k0 = float(read_curve(p["seat.suspension_curve"]).slope(0.0)[0])
+    return {"seat.suspension_stiffness_factor": stiffness_N_per_m / k0 * p["seat.suspension_stiffness_factor"]}
 
 
 def energy_drift(overrides=None):
@@ -115,10 +113,7 @@ def energy_drift(overrides=None):
         if sw is not None:
             w = data(sw)
             E = E + 0.5 * np.einsum("ti,ij,tj->t", w, J, w)
-    curves = {"front bushing": read_curve(p["front_bushing.axial_curve"]),
-              "rear spring-damper": read_curve(p["rear_spring_damper.stiffness_curve"]),
-              "seat suspension": read_curve(p["seat.suspension_curve"]),
-              "seat cushion": read_curve(p["seat.cushion_curve"])}
+    curves = characteristics.springs(p)
     preload = {"seat suspension": (p["seat.mass_kg"] + p["driver.mass_kg"]) * G,
                "rear spring-damper": rear_static_load_N(p)}     # levelled units carry a preload
     tyre_elements = {h.object_number: h for h in m.tyres.values()}
@@ -156,17 +151,16 @@ def energy_drift(overrides=None):
 
 
 @pytest.mark.parametrize("seat", ["shipped seat", "33 kN/m seat"])
-def test_undamped_tractor_conserves_energy(seat, tmp_path):
-    over = {} if seat == "shipped seat" else {
-        "seat.suspension_curve": stiff_seat_curve(models.load_params("tractor"), tmp_path / "seat.csv")}
+def test_undamped_tractor_conserves_energy(seat):
+    over = {} if seat == "shipped seat" else stiff_seat()
     assert energy_drift(over) < 3e-3
 
 
-def test_energy_error_is_integration_error(tmp_path):
+def test_energy_error_is_integration_error():
     """What is left must shrink with the step (the trapezoidal rule is second order; at least first order is
     asked for, the kinks of the curves and the cushion's lift-off cost some). An energy term missing from the
     model or from this bookkeeping does not shrink: 0.564 / 0.483 % at 2 / 1 ms with the inconsistent start."""
-    over = {"seat.suspension_curve": stiff_seat_curve(models.load_params("tractor"), tmp_path / "seat.csv")}
+    over = stiff_seat()
     coarse = energy_drift(dict(over, **{"solver.time_step_s": 2e-3}))
     fine = energy_drift(dict(over, **{"solver.time_step_s": 1e-3}))
     assert fine < 0.5 * coarse, (coarse, fine)

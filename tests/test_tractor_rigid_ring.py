@@ -11,6 +11,7 @@ import pytest
 
 from mbs import models, runs
 from mbs.constants import GRAVITY_M_S2 as G
+from mbs.studies.validation_case import frequencies_after_passages
 from mbs.tyres.properties import DATA_DIR
 
 RING = {"tyre.model": "rigid-ring"}
@@ -71,26 +72,35 @@ def test_modes_at_ride_speed():
     assert belts and min(m.frequency_hz for m in belts) > 15.0
 
 
-def test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt(tmp_path):
+def test_bump_track_peaks_and_ringing_come_down_with_the_slip_law_not_the_belt(tmp_path):
     """Measured: cabin floor 22.0 (enveloped) against 13.4 m/s2 (rigid ring).  Switched: the belt at 1 %
     of its mass keeps 13.5; the slip stiffness x 1000 (tread pinned to the road as the enveloped tyre's
-    contact springs are) brings 21.9 back."""
+    contact springs are) brings 21.9 back.  The same switch moves paper Table 4's metric: after the big
+    bump's front passage the body at the left cabin bushing rings at 4.34 Hz on the enveloped tyre, 2.68 Hz
+    on the rigid ring (paper's Adams model 2.56 Hz), 2.67 Hz with the light belt and 4.45 Hz pinned."""
     ch = ("cabin_floor_az_m_s2", "seat_az_m_s2")
+    paper_sim_hz = 2.56      # data/paper_results/tractor.toml, Table 4, left cabin bushing, front axle, big
 
-    def peaks(overrides):
-        r = models.get("tractor", overrides=overrides).ride("bump-track")
-        return np.array([np.max(np.abs(r.channels[c])) for c in ch])
+    def run(overrides):
+        model = models.get("tractor", overrides=overrides)
+        r = model.ride("bump-track")
+        f = frequencies_after_passages("bump-track", r.time_s, r.channels, model.params, runs.road("bump-track"))
+        return (np.array([np.max(np.abs(r.channels[c])) for c in ch]),
+                f["left cabin bushing"]["front axle, big"]["frequency_hz"])
 
-    env = peaks({})
-    ring = peaks(RING)
+    env, f_env = run({})
+    ring, f_ring = run(RING)
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    light = peaks({**RING, **_tyre_variant(tmp_path / "a", belt_mass_kg=lambda v: v / 100)})
-    pinned = peaks({**RING, **_tyre_variant(tmp_path / "b", longitudinal_slip_stiffness_per_load=lambda v: v * 1000,
-                                            cornering_stiffness_per_load_per_rad=lambda v: v * 1000)})
+    light, f_light = run({**RING, **_tyre_variant(tmp_path / "a", belt_mass_kg=lambda v: v / 100)})
+    pinned, f_pinned = run({**RING, **_tyre_variant(tmp_path / "b", longitudinal_slip_stiffness_per_load=lambda v: v * 1000,
+                                                    cornering_stiffness_per_load_per_rad=lambda v: v * 1000)})
     assert np.all(ring < 0.75 * env)
     assert light == pytest.approx(ring, rel=0.03)
     assert pinned == pytest.approx(env, rel=0.02)
+    assert f_ring == pytest.approx(paper_sim_hz, rel=0.10)
+    assert f_light == pytest.approx(f_ring, rel=0.03)
+    assert f_env > 1.5 * paper_sim_hz and f_pinned > 1.5 * paper_sim_hz
 
 
 def test_declared_drift_roots_are_not_an_error_but_one_more_is():

@@ -27,6 +27,10 @@ def _toml_string(text: str) -> str:
     return json.dumps(text)     # a TOML basic string is a JSON string for our characters
 
 
+def _toml_value(value) -> str:
+    return _toml_string(value) if isinstance(value, str) else repr(value)
+
+
 def variant_text(result) -> str:
     """A variant file (data/variants format) with the calibrated values and how they were found."""
     case = result.case
@@ -36,6 +40,10 @@ def variant_text(result) -> str:
              "# Use: --variant FILE (the base parameter file is unchanged).", "", "[meta]",
              f"model = {_toml_string(case.model)}", ""]
     sections: dict[str, list[str]] = {}
+    for key, value in case.overrides.items():     # the calibrated values hold for the case's model settings
+        section, _, name = key.rpartition(".")
+        sections.setdefault(section, []).append(
+            f"{name} = {{ value = {_toml_value(value)}, source = {_toml_string(f'the setting of calibration case {case.name} ([overrides]): the calibrated values hold with it')} }}")
     for p in case.parameters:
         value = result.values[p.key]
         if result.held.get(p.key):

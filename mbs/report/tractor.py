@@ -25,6 +25,11 @@ def paper_table6() -> list[dict]:
     return read_toml(DATA_DIR / "paper_results" / "tractor.toml", "paper results")["mode"]
 
 
+def paper_table4() -> list[dict]:
+    """Per location: exp_Hz, sim_Hz and correlation_pct by passage (the frequency after the peak)."""
+    return read_toml(DATA_DIR / "paper_results" / "tractor.toml", "paper results")["frequency_after_peak"]
+
+
 def statics(out: Path, st: dict) -> str:
     rows = [[k.replace("_", " "), v, 100 * v / st["total_weight_N"]] for k, v in st["tyre_loads_N"].items()]
     rows.append(["sum", st["tyre_load_sum_N"], 100 * st["tyre_load_sum_N"] / st["total_weight_N"]])

@@ -15,6 +15,9 @@ MOUNT_LABELS = {"front_bushing_left": "left front bushing", "front_bushing_right
                 "rear_spring_damper_left": "left spring-damper", "rear_spring_damper_right": "right spring-damper"}
 
 
+SEAT_ISOLATION_FROM_HZ = 2.5    # paper: the seat suspension reduces vibration 'in the 2.5 Hz band and higher'
+
+
 def studies(quick: bool, overrides: dict | None = None) -> dict:
     """The stored runs this section draws: {key: Study}."""
     return {"rides": R.study(quick, overrides)}
@@ -161,6 +164,9 @@ def section(out: Path, quick: bool, results: dict) -> str:
     nominal = np.asarray(base["band_nominal_Hz"])
     i16 = [i for i, f in enumerate(nominal) if f in (16.0, 20.0)]
     hi_band = (nominal >= 6.3) & (nominal <= 125)
+    inc_seat = bands.level_increment(base["cabin_floor_band_level_dB"], base["seat_band_level_dB"])
+    seat_band = nominal >= SEAT_ISOLATION_FROM_HZ
+    seat_worst = int(np.flatnonzero(seat_band)[np.argmax(inc_seat[seat_band])])
     seat_f = np.asarray(base["seat_Wk_bands_nominal_Hz"])
     seat_peak = float(seat_f[int(np.argmax(base["seat_Wk_weighted_rms_m_s2"]))])
     findings = [
@@ -175,6 +181,9 @@ def section(out: Path, quick: bool, results: dict) -> str:
          "yes: the smallest band increment 6.3-125 Hz at least 5 dB"],
         ["weighted seat spectrum maximum", "1.6-3.15 Hz bands", f"{seat_peak:g} Hz",
          "yes" if 1.6 <= seat_peak <= 3.15 else "no", "yes: the largest Wk-weighted band in 1.6-3.15 Hz"],
+        ["cabin floor -> seat increment from the 2.5 Hz band up", "the seat suspension reduces (Figure 15)",
+         f"{inc_seat[seat_worst]:+.1f} dB at most ({nominal[seat_worst]:g} Hz)",
+         "yes" if inc_seat[seat_worst] < 0 else "no", "yes: below 0 dB in every band from 2.5 Hz up"],
     ]
 
     # case study 1: tyres

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from mbs.report import style
-from mbs.report.tractor import paper_table6
+from mbs.report.tractor import paper_table4, paper_table6
 from mbs.report.tractor_studies import bands_text, dominant_band, peak_bands
 from mbs.studies import tractor_tyres as TT
 
@@ -61,6 +61,36 @@ def spectra_figure(out: Path, r: dict) -> str:
     axes[0, 0].legend(fontsize=7)
     style.save(fig, out, "tractor_tyre_models_spectra")
     return "![tyre models, ISO 5008 spectra](tractor_tyre_models_spectra.png)"
+
+
+def table4(out: Path, r: dict) -> str:
+    """The frequency after each passage's peak (paper Table 4) of every tyre model beside the paper's
+    simulated (Adams) and measured values; '*' marks a window holding a second oscillation of comparable
+    weight, where the estimate may follow either."""
+    rows, hits = [], {tm: [0, 0] for tm in TT.TYRE_MODELS}
+    for loc in paper_table4():
+        for passage, f_sim in loc["sim_Hz"].items():
+            row = [loc["location"], passage, loc["exp_Hz"][passage], f_sim]
+            for tm in TT.TYRE_MODELS:
+                est = r[tm]["bump"]["frequency_after_peak"].get(loc["location"], {}).get(passage)
+                if est is None:
+                    row.append("-")
+                    continue
+                f = est["frequency_hz"]
+                hits[tm][1] += 1
+                hits[tm][0] += abs(f - f_sim) <= FREQUENCY_TOLERANCE * f_sim
+                row.append(f"{f:.2f}{'*' if est['comparable'] else ''} ({100 * (f / f_sim - 1):+.0f} %)")
+            rows.append(row)
+    header = ["location", "passage", "paper measured [Hz]", "paper simulated [Hz]"] + [
+        f"{tm} [Hz] (vs paper simulated)" for tm in TT.TYRE_MODELS]
+    style.write_csv(out / "tractor_tyre_models_table4.csv", header, [[str(c) for c in row] for row in rows])
+    count = ", ".join(f"{tm} {h} of {n}" for tm, (h, n) in hits.items())
+    return (style.markdown_table(header, rows) + "\n\n"
+            f"Within {100 * FREQUENCY_TOLERANCE:g} % of the paper's simulated frequency: {count}. The frequency is the "
+            "damped frequency of the oscillation with the most energy in the 2.5 s after the passage's largest peak "
+            "(matrix pencil; docs/validation.md), on the validation case's processing (500 Hz, 30 Hz low-pass). "
+            "Why the enveloped tyre rings at about twice the paper's frequency after the big bump's front passage "
+            "(its contact pinned to the road, switched in a test): docs/tyres.md.")
 
 
 def _verdict(ok: bool, in_kind: bool = False) -> str:
@@ -128,4 +158,5 @@ def section(out: Path, quick: bool, results: dict) -> str:
             "inertia): docs/tyres.md.\n\n"
             "Which paper finding each tyre reproduces ('yes': within the tolerances above, or the same bands; "
             "'in kind': the sway damping alone agrees, the dominant band moves down):\n\n"
-            + style.markdown_table(fheader, findings) + "\n\n" + spectra_figure(out, r))
+            + style.markdown_table(fheader, findings) + "\n\n" + spectra_figure(out, r) + "\n\n"
+            "### Frequency after the peak beside the paper's simulated Table 4\n\n" + table4(out, r))

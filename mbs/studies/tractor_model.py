@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from mbs import runs
 from mbs.studies.runner import Case, Study, source_fingerprint
+from mbs.studies.validation_case import frequencies_after_passages
 
 NAME = "tractor"
 MODEL = "tractor"
@@ -61,4 +62,15 @@ def bump_case(overrides: dict, duration_s: float | None) -> dict:
     return {"time_s": res.time_s, **{k: res.channels[k] for k in BUMP_CHANNELS},
             "peaks_m_s2": [[k, v["peak_abs"]] for k, v in res.summary["channels"].items() if k.endswith("_az_m_s2")],
             "road": rd.description, "speed_km_h": p["ride.speed_km_h"],
-            "real_time_factor": res.summary["real_time_factor"]}
+            "real_time_factor": res.summary["real_time_factor"],
+            "frequency_after_peak": _table4(res, p, rd)}
+
+
+def _table4(res, p, rd) -> dict:
+    """Paper Table 4's metric on this run alone: per cabin-mount location and passage, the frequency of
+    the oscillation followed after the largest peak, its energy share, and whether a second one is comparable."""
+    out = {}
+    for loc, per in frequencies_after_passages("bump-track", res.time_s, res.channels, p, rd).items():
+        out[loc] = {e: None if r is None else {"frequency_hz": r["frequency_hz"], "energy_share": r["energy_share"],
+                                               "comparable": bool(r["comparable"])} for e, r in per.items()}
+    return out

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from mbs import models, runs
 from mbs.errors import InputError
 from mbs.models import DATA_DIR
@@ -17,6 +19,7 @@ from mbs.signals import Signals, write_signal_csv
 from mbs.studies.runner import Case, Study, source_fingerprint
 from validation import cases as C
 from validation import metrics, processing, readers, synthetic
+from mbs.analysis.frequency import frequency_after_peak
 from validation.events import passage_windows
 
 NAME = "validation"
@@ -43,11 +46,41 @@ def _compare(t, m, s, window, post_s):
         return out
 
 
+def _passages(case, params, road, t_max_s):
+    """The case's event windows: each axle passing each obstacle, from the track and the vehicle."""
+    vehicle = models.model_class(case.model)(params)
+    return passage_windows(road, vehicle.wheelbase_m(), vehicle.speed_m_s(), vehicle.x_front0_m(),
+                           case.pre_s, case.post_s, t_max_s=t_max_s)
+
+
 def _sim_name(case, measured_name):
     for ch in case.channels:
         if ch.measured == measured_name:
             return ch.simulated
     return measured_name
+
+
+def frequencies_after_passages(case: C.Case | str, time_s, channels: dict, params, road) -> dict:
+    """The frequency after the largest peak of each passage window (paper Table 4) of a simulated run alone,
+    processed and windowed as :func:`run_validation` does: ``{label: {passage: frequency_after_peak result}}``
+    for each of the case's channels found in ``channels``; a window without an oscillation gives None."""
+    case = C.load(case) if isinstance(case, str) else case
+    chain = chain_for(case)
+    events = _passages(case, params, road, float(np.asarray(time_s)[-1]))
+    out = {}
+    for ch in case.channels:
+        if ch.simulated not in channels:
+            continue
+        t, y = processing.resample(time_s, channels[ch.simulated], case.sample_rate_hz)
+        _, y = chain.apply(t, y)
+        out[ch.label] = {}
+        for e in events:
+            sel = (t >= e.t0_s) & (t <= e.t1_s)
+            try:
+                out[ch.label][e.label] = frequency_after_peak(t[sel], y[sel], case.post_s)
+            except InputError:
+                out[ch.label][e.label] = None
+    return out
 
 
 def run_validation(case: C.Case | str, measured_path, overrides=None) -> dict:
@@ -77,9 +110,7 @@ def run_validation(case: C.Case | str, measured_path, overrides=None) -> dict:
     t_meas = measured.time_s + offset
 
     chain = chain_for(case)
-    vehicle = models.model_class(case.model)(p)
-    events = passage_windows(rd, vehicle.wheelbase_m(), vehicle.speed_m_s(), vehicle.x_front0_m(),
-                             case.pre_s, case.post_s, t_max_s=float(t_sim[-1]))
+    events = _passages(case, p, rd, float(t_sim[-1]))
     out = {"case": case.name, "model": case.model, "road": case.road, "measured": str(measured_path),
            "alignment": {"method": case.align_method, "offset_s": float(offset)},
            "processing": chain.settings | {"sample_rate_hz": fs},

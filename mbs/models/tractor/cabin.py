@@ -7,7 +7,7 @@ import numpy as np
 
 from mbs import force_elements as fe
 from mbs.bodies import part, rod_part, tensor_part
-from mbs.curves import read_curve
+from mbs.models.tractor import characteristics
 from mbs.constants import GRAVITY_M_S2 as G
 
 SIDES = (("left", 1.0), ("right", -1.0))
@@ -41,7 +41,7 @@ def build(asm, p):
     zm, ym = p["cabin.mount_z_m"], p["cabin.mount_y_m"]
 
     # front bushings: radial linear, axial (vertical) from its curve, linear damping
-    axial = read_curve(p["front_bushing.axial_curve"])
+    axial = characteristics.front_bushing_axial(p)
     kr, dr = p["front_bushing.radial_stiffness_N_per_m"], p["front_bushing.radial_damping_N_s_per_m"]
     da = p["front_bushing.axial_damping_N_s_per_m"]
     f = p["front_bushing.damping_factor"]
@@ -55,8 +55,8 @@ def build(asm, p):
     # unit (air spring or preloaded coil with height adjustment): it carries its static share of the cabin,
     # seat and driver at the design length, and the curve gives the force change from there
     preload = rear_static_load_N(p)
-    k_curve = read_curve(p["rear_spring_damper.stiffness_curve"])
-    d_curve = read_curve(p["rear_spring_damper.damping_curve"])
+    k_curve = characteristics.rear_spring_damper_stiffness(p)
+    d_curve = characteristics.rear_spring_damper_damping(p)
     L = p["rear_spring_damper.length_m"]
     km, dm = p["rear_spring_damper.mount_stiffness_N_per_m"], p["rear_spring_damper.mount_damping_N_s_per_m"]
     for side, s in SIDES:

@@ -6,13 +6,13 @@ from __future__ import annotations
 from mbs import force_elements as fe
 from mbs.bodies import part
 from mbs.constants import GRAVITY_M_S2 as G
-from mbs.curves import read_curve
+from mbs.models.tractor import characteristics
 
 
 def build(asm, p):
     mbs, el = asm.mbs, asm.elements
     x, zs, zd0, zf = p["seat.x_m"], p["seat.z_m"], p["driver.z_m"], p["cabin.floor_z_m"]
-    cushion = read_curve(p["seat.cushion_curve"])
+    cushion = characteristics.seat_cushion(p)
     # the driver sits in the cushion by its static compression: the model starts near equilibrium and
     # not on the lift-off kink of the cushion curve (zero force, zero stiffness)
     zd = zd0 - cushion.static_deflection(p["driver.mass_kg"] * G)
@@ -28,7 +28,7 @@ def build(asm, p):
     # levelled air spring: carries seat and driver at its ride height; the curve gives the change
     preload = (p["seat.mass_kg"] + p["driver.mass_kg"]) * G
     fe.strut(mbs, el, "seat suspension", [asm.marker("cabin", [x, 0.0, zf]), asm.marker("seat", [x, 0.0, zs])],
-             zs - zf, read_curve(p["seat.suspension_curve"]), damping_N_s_per_m=p["seat.suspension_damping_N_s_per_m"],
+             zs - zf, characteristics.seat_suspension(p), damping_N_s_per_m=p["seat.suspension_damping_N_s_per_m"],
              preload_N=preload)
     fe.strut(mbs, el, "seat cushion", [asm.marker("seat", [x, 0.0, zs]), asm.marker("driver", [x, 0.0, zd])],
              zd0 - zs, cushion, damping_N_s_per_m=p["seat.cushion_damping_N_s_per_m"])
