@@ -13,6 +13,7 @@ SLOW_TESTS = {
     "test_tractor.py::test_suspended_front_axle_variant",
     "test_speed_profile.py::test_speed_profile_from_file_reaches_the_bump_later",
     "test_tractor_studies.py::test_ride_window_is_the_time_on_the_track",
+    "test_tractor_rigid_ring.py::test_contact_stiffness_ratios_act_on_the_rigid_ring_as_on_the_enveloped_tyre",
     "test_seat_choice.py::test_a_seat_stiff_enough_for_table6_would_amplify_where_the_paper_says_the_seat_isolates",
     "test_tractor_rigid_ring.py::test_bump_track_peaks_and_ringing_come_down_with_the_slip_law_not_the_belt",
 }

@@ -391,3 +391,25 @@ def test_quasi_static_step_enveloping_is_the_enveloped_tyres():
         peak = np.max(np.abs(out["enveloped"][k]))
         assert peak > least
         assert np.max(np.abs(out["ring"][k] - out["enveloped"][k])) < 0.005 * peak   # measured 0.06 / 0.23 %
+
+
+@pytest.mark.parametrize("name", ["rear_520_70R38", "front_380_70R24"])
+def test_tread_derived_from_a_contact_stiffness(name):
+    """with_contact_stiffness: the derived tread in series with the sidewall gives the asked static stiffness
+    at the contact point (the twin's closed form), and at the file's reference load with the tractor's
+    ratios (0.6 and 0.5 of the vertical at 1.6 bar) it is the file's own tread value, derived by hand."""
+    t = RigidRingTyre(name)
+    load = t.properties.reference_load_N
+    kz = t.stiffness_at_load(load)
+    for rx, ry in ((0.6, 0.5), (0.9, 0.3)):
+        d = t.with_contact_stiffness(rx * kz, ry * kz, load)
+        kx, ky = d.contact_stiffness(load)
+        assert (kx, ky) == pytest.approx((rx * kz, ry * kz), rel=1e-12)
+        assert d.ring.tread_damping_N_s_per_m == pytest.approx(tuple(t.time_constant_s * k for k in d.ring.tread_stiffness_N_per_m))
+    d = t.with_contact_stiffness(0.6 * kz, 0.5 * kz, load)
+    assert d.ring.tread_stiffness_N_per_m == pytest.approx(t.ring.tread_stiffness_N_per_m, rel=2e-3)
+    stiff = t.with_contact_stiffness(0.9 * kz, 0.5 * kz, load)
+    assert stiff.ring.tread_stiffness_N_per_m[0] > d.ring.tread_stiffness_N_per_m[0]
+    assert t.ring.tread_stiffness_N_per_m == RigidRingTyre(name).ring.tread_stiffness_N_per_m   # a copy, t unchanged
+    with pytest.raises(InputError, match="lateral contact stiffness .* less than"):
+        t.with_contact_stiffness(0.6 * kz, 50 * kz, load)

@@ -162,3 +162,20 @@ def test_flexible_ring_pitch_shift_is_the_slip_damping():
     fast = pitch({"tyre.model": "flexible-ring", "ride.speed_km_h": 96.0})
     assert slow > 1.3 * env
     assert fast == pytest.approx(env, rel=0.02)
+
+
+def test_contact_stiffness_ratios_act_on_the_rigid_ring_as_on_the_enveloped_tyre():
+    """tyre.lateral_stiffness_ratio sets the static contact stiffness of every tyre model (the rigid ring
+    through its tread): raised from 0.5 to 0.8, body roll rises alike on both (enveloped, at rest: 3.44 ->
+    4.05 Hz)."""
+    def roll(overrides):
+        res = models.get("tractor", overrides=overrides).modes(f_max_hz=8, rolling=False)
+        return min((m for m in res.modes if m.description.startswith("tractor body roll")),
+                   key=lambda m: m.frequency_hz).frequency_hz
+
+    stiff = {"tyre.lateral_stiffness_ratio": 0.8}
+    env, env_stiff = roll({}), roll(stiff)
+    ring, ring_stiff = roll(RING), roll({**RING, **stiff})
+    assert env_stiff / env > 1.1
+    assert ring_stiff / ring == pytest.approx(env_stiff / env, rel=0.03)
+    assert ring == pytest.approx(env, rel=0.03)

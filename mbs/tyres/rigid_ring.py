@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -136,6 +136,27 @@ class RigidRingTyre(EnvelopedRadialTyre):
                                    (t["longitudinal_slip_stiffness_per_load"], t["cornering_stiffness_per_load_per_rad"]),
                                    scale)
         self.time_constant_s = tau
+
+    def with_contact_stiffness(self, longitudinal_N_per_m: float, lateral_N_per_m: float, load_N: float,
+                               what: tuple = ("longitudinal contact stiffness", "lateral contact stiffness")):
+        """A copy whose tread springs give these static stiffnesses at the contact point with the rim held, at
+        ``load_N`` (tread, sidewall translation and rotation through the contact arm in series): how a vehicle
+        gives every tyre model the same contact stiffness. ``what`` names the two inputs in messages."""
+        r = self.ring
+        arm = self.radius_m - self.residual_deflection(load_N)
+        rigid_tread = (1.0 / (1 / r.sidewall_stiffness[0] + arm ** 2 / r.sidewall_stiffness[4]),
+                       1.0 / (1 / r.sidewall_stiffness[1] + arm ** 2 / r.sidewall_stiffness[3]))
+        kc = []
+        for target, limit, label in zip((longitudinal_N_per_m, lateral_N_per_m), rigid_tread, what):
+            if not 0.0 < target < limit:
+                raise InputError(f"tyre {self.name!r}: {label} {target:.4g} N/m at {load_N:.4g} N; expected "
+                                 f"more than 0 and less than {limit:.4g} N/m, what the sidewall gives with a rigid "
+                                 f"tread ({self.properties.path}, [rigid_ring])")
+            kc.append(1.0 / (1.0 / target - 1.0 / limit))
+        out = copy.copy(self)
+        out.ring = replace(r, tread_stiffness_N_per_m=tuple(kc),
+                           tread_damping_N_s_per_m=tuple(self.time_constant_s * k for k in kc))
+        return out
 
     # ------------------------------------------------------------------------------- numpy twins
     def sidewall_deflection(self, load_N: float) -> float:

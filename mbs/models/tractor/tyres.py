@@ -118,7 +118,11 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
                   end_time_s=kin["end_time_s"] or None, ground_marker=asm.origin_marker(), name=f"tyre_{axle}_{side}",
                   x_range=x_range, travel=kin["travel"])
         ring = isinstance(tyre, RigidRingTyre)
-        if ring:
+        rx, ry = p["tyre.longitudinal_stiffness_ratio"], p["tyre.lateral_stiffness_ratio"]
+        if ring:   # the same static contact stiffness as the enveloped tyre's contact spring, through its tread
+            kz = tyre.stiffness_at_load(load)
+            tyre = tyre.with_contact_stiffness(rx * kz, ry * kz, load, what=(
+                f"tyre.longitudinal_stiffness_ratio = {rx:g} ({axle} tyre)", f"tyre.lateral_stiffness_ratio = {ry:g} ({axle} tyre)"))
             h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), load_N=load, **kw)
         elif isinstance(tyre, FlexibleRingTyre):   # its belt nodes carry their own weight (off the rim's mass)
             if kin["travel"] is not None:
@@ -147,7 +151,6 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
         contact = centre - [0.0, 0.0, tyre.radius_m]
         kz = tyre.stiffness_at_load(load)
         cz = tyre.vertical.damping_N_s_per_m
-        rx, ry = p["tyre.longitudinal_stiffness_ratio"], p["tyre.lateral_stiffness_ratio"]
         spring = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             name=f"tyre contact {wheel}", markerNumbers=[asm.marker("ground", contact), asm.marker(owner, contact)],
             stiffness=[rx * kz, ry * kz, 0.0], damping=[rx * cz, ry * cz, 0.0]))
