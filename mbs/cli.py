@@ -18,6 +18,7 @@ from mbs import models, output
 from mbs.errors import InputError, SolverError
 from mbs.params import parse_set_options
 from mbs.provenance import to_jsonable
+from mbs.studies.runner import StudyError
 
 
 def _add_model_args(sp):
@@ -408,6 +409,14 @@ def main(argv=None) -> int:
             return args.func(args)
         except InputError as exc:
             print(f"mbs: error: {exc}", file=sys.stderr)
+            return 2
+        except StudyError as exc:
+            # a study's cases failed on their input (a variant the flexible body cannot carry, say): that
+            # input's one line, and where the finished cases are kept; a failure of the code keeps its traceback
+            if not isinstance(exc.__cause__, InputError) or output.received_signal() is not None:
+                raise
+            first = str(exc).splitlines()[0]
+            print(f"mbs: error: {exc.__cause__} ({first.rstrip()})", file=sys.stderr)
             return 2
         except SolverError as exc:
             if output.received_signal() is None:

@@ -108,3 +108,25 @@ def test_report_refuses_a_bad_variant_before_any_run(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nope.toml" in err[0] and "variant" in err[0]
     assert not out.exists()
+
+
+def test_a_study_failing_on_its_input_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    """mbs report on a variant the flexible body cannot carry failed with a traceback (session 6): a study
+    whose cases fail on an input error ends with that error's line and where the other cases are kept."""
+    import mbs.report
+    from mbs.errors import InputError
+    from mbs.studies.runner import StudyError
+
+    def failing(*args, **kwargs):
+        try:
+            raise InputError("data/flexible/tractor_body.toml: the centre of mass cannot be reached")
+        except InputError as exc:
+            raise StudyError("study 'tractor-flexible': 2 of 3 cases failed: a, b. The 1 others are stored in X; "
+                             "a rerun runs only the missing cases.\nFirst failure, case 'a':\nTraceback ...",
+                             {"a": "tb", "b": "tb"}, {}) from exc
+
+    monkeypatch.setattr(mbs.report, "build_report", failing)
+    assert main(["report", "--quick", "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "centre of mass cannot be reached" in err[0] and "tractor-flexible" in err[0] and "Traceback" not in err[0]
