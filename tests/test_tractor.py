@@ -180,3 +180,22 @@ def test_tyre_forces_from_the_twin_equal_a_force_sensor_on_each_tyre(p):
             assert system.static_values[f"{name}_force_N"] == pytest.approx(rec[0, 3], rel=1e-9)
     finally:
         system.release()
+
+
+def test_locking_the_pendulum_raises_roll_and_sway_by_the_documented_amount():
+    """docs/calibration.md: the pendulum front axle is switched by a roll spring across it. Locked (1e8 N m/rad),
+    body roll 3.44 -> 3.64 Hz and the lowest body sway 1.10 -> 1.28 Hz: a fifth of the gap to the paper's
+    2.21 Hz, so the pendulum is not what holds the lowest lateral mode down. A soft spring changes nearly nothing."""
+    def lateral(k):
+        res = models.get("tractor", overrides={"front_axle.pendulum_roll_stiffness_N_m_per_rad": k}).modes(f_max_hz=5)
+        first = lambda word: min(m.frequency_hz for m in res.modes if m.description.startswith(word))  # noqa: E731
+        return first("tractor body roll"), first("tractor body sway"), res
+
+    roll0, sway0, free = lateral(0.0)
+    roll1, sway1, locked = lateral(1e8)
+    roll_soft, sway_soft, _ = lateral(1.0)
+    paper_sway_hz = 2.21      # Table 6's lowest lateral mode
+    assert roll1 > roll0 * 1.03 and sway1 > sway0 * 1.05      # more roll stiffness: both rise
+    assert (sway1 - sway0) / (paper_sway_hz - sway0) < 0.25    # but close under a quarter of the gap
+    assert (roll_soft, sway_soft) == pytest.approx((roll0, sway0), rel=1e-4)
+    assert locked.dof == free.dof     # a spring, not a joint: the model keeps its coordinates

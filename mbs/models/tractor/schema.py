@@ -19,6 +19,7 @@ SCHEMA = {
     "front_axle.lower_joint_z_m": _POS, "front_axle.upper_joint_z_m": _POS,
     "front_axle.spring_stiffness_N_per_m": _POS, "front_axle.spring_damping_N_s_per_m": _NN,
     "front_axle.joint_layout": P.choice("redundancy-free", "paper"),
+    "front_axle.pendulum_roll_stiffness_N_m_per_rad": _NN,
     "cabin.mass_kg": _POS, "cabin.cg_x_m": _R, "cabin.cg_z_m": _POS, "cabin.roll_inertia_kg_m2": _POS,
     "cabin.pitch_inertia_kg_m2": _POS, "cabin.yaw_inertia_kg_m2": _POS, "cabin.front_mount_x_m": _R,
     "cabin.rear_mount_x_m": _R, "cabin.mount_y_m": _POS, "cabin.mount_z_m": _POS, "cabin.floor_sensor_x_m": _R,
