@@ -112,10 +112,12 @@ def cmd_ride(args) -> int:
     if show:
         print(f"mbs ride: building {args.model} on {args.road} (static equilibrium, then the time response)",
               file=sys.stderr, flush=True)
+    stream = {"auto": None, "disk": True, "memory": False}[args.record]
     with solver.reporting_progress(_print_progress if show else None, every_s=args.progress_every):
-        res, p, rd = runs.ride(args.model, args.road, args.speed, args.duration, parse_set_options(args.set),
-                               args.params, speed_profile=args.speed_profile, variant=args.variant)
-    runs.write_ride(args.out, res, p, rd, args.road)
+        res, p, rd = runs.ride_into(args.out, args.model, args.road, stream=stream, speed_km_h=args.speed,
+                                    duration_s=args.duration, overrides=parse_set_options(args.set),
+                                    param_file=args.params, speed_profile=args.speed_profile,
+                                    variant=args.variant)
     s = res.summary
     out = {"out": str(args.out), "duration_s": s["duration_s"], "real_time_factor": s["real_time_factor"],
            "peaks": {k: v["peak_abs"] for k, v in s["channels"].items() if k.endswith("_m_s2")}}
@@ -282,6 +284,9 @@ def parser() -> argparse.ArgumentParser:
                     help="a line on stderr every few seconds while solving: simulated time, real-time factor, "
                          "time left (default: on when stderr is a terminal)")
     sp.add_argument("--progress-every", type=float, default=3.0, metavar="S", help=argparse.SUPPRESS)
+    sp.add_argument("--record", choices=["auto", "disk", "memory"], default="auto",
+                    help="where the channels are held while solving: streamed to disk inside --out in bounded "
+                         "memory, or in memory (default auto: long rides stream); the files are the same")
     sp.set_defaults(func=cmd_ride)
 
     sp = sub.add_parser("road", help="generate a road profile CSV")

@@ -18,8 +18,10 @@ A new vehicle is one template module that subclasses :class:`VehicleModel` (``NA
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, ClassVar
 
 import numpy as np
@@ -104,26 +106,41 @@ class System:
         for switch in self.after_static:
             switch(self.mbs)
 
+    def record_sensors(self) -> list[int]:
+        """The sensors the channels are read from, each once."""
+        out: list[int] = []
+        for s in [ch.sensor for ch in self.channels] + [s for cc in self.computed for s in cc.sensors]:
+            if int(s) not in out:
+                out.append(int(s))
+        return out
+
+    def record_names(self) -> list[str]:
+        """The channel names in the order :meth:`read_channels` gives them."""
+        return list(dict.fromkeys([ch.name for ch in self.channels] + [cc.name for cc in self.computed]
+                                  + list(self.derived) + list(self.inputs)))
+
     def read_channels(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Time and every channel from the sensors' stored data after a run."""
+        return self.channels_from(_StoredData(self.mbs))
+
+    def channels_from(self, stored: dict) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Time and every channel from sensor outputs (sensor -> rows of time and values): the whole run, or
+        one stretch of it (every channel is a function of the same time's outputs, so a record read out in
+        stretches is the same to the last bit)."""
         out: dict[str, np.ndarray] = {}
         time = None
         for ch in self.channels:
-            data = np.asarray(self.mbs.GetSensorStoredData(ch.sensor))
+            data = stored[int(ch.sensor)]
             if time is None:
                 time = data[:, 0]
             values = ch.scale * data[:, 1 + ch.component]
             if ch.relative_to_static:
                 values = values - self.static_values.get(ch.name, 0.0)
             out[ch.name] = values
-        stored = {}                     # computed channels share their sensors: read each once
         for cc in self.computed:
-            for s in cc.sensors:
-                if s not in stored:
-                    stored[s] = np.asarray(self.mbs.GetSensorStoredData(s))
             if time is None:
-                time = stored[cc.sensors[0]][:, 0]
-            out[cc.name] = np.asarray(cc.fn(time, *(stored[s][:, 1:] for s in cc.sensors)), float)
+                time = stored[int(cc.sensors[0])][:, 0]
+            out[cc.name] = np.asarray(cc.fn(time, *(stored[int(s)][:, 1:] for s in cc.sensors)), float)
             if cc.relative_to_static:
                 out[cc.name] = out[cc.name] - self.static_values.get(cc.name, 0.0)
         for name, fn in self.derived.items():
@@ -150,6 +167,16 @@ class System:
         self.mbs.Reset()
         self.SC.Reset()
         self.keepalive.clear()
+
+
+class _StoredData:
+    """sensor -> its stored rows, fetched from Exudyn on each use: one sensor's copy in memory at a time."""
+
+    def __init__(self, mbs):
+        self.mbs = mbs
+
+    def __getitem__(self, sensor) -> np.ndarray:
+        return np.asarray(self.mbs.GetSensorStoredData(int(sensor)))
 
 
 class VehicleModel(ABC):
@@ -267,10 +294,16 @@ class VehicleModel(ABC):
         finally:
             system.release()
 
-    def ride(self, road, speed_km_h: float | None = None, duration_s: float | None = None, speed_profile=None):
+    def ride(self, road, speed_km_h: float | None = None, duration_s: float | None = None, speed_profile=None,
+             record_dir=None, stream: bool | None = None, out_name: str | None = None):
         """Static equilibrium, then the time response over ``road`` (a Road or a spec such as
         'cosine-bump', 'iso8608:C', 'file:PATH') at ``speed_km_h`` (default: the parameter file) or along a
-        ``speed_profile`` (times_s, speeds_km_h). Returns :class:`mbs.analysis.ride.RideResult`."""
+        ``speed_profile`` (times_s, speeds_km_h). Returns :class:`mbs.analysis.ride.RideResult`.
+
+        ``record_dir``: a folder (not yet existing) on the disk the results go to: a ride longer than
+        ``solver.STREAM_ABOVE_STEPS`` steps (or any, ``stream=True``; none, ``stream=False``) streams its
+        channels there in bounded memory (:mod:`mbs.record`), and the disk must hold them and the table
+        (else an error naming ``out_name``, default the folder). Without it the record is held in memory."""
         from mbs.analysis.ride import ride
         from mbs.roads import as_road
         model = self if speed_km_h is None else self.with_overrides({"ride.speed_km_h": speed_km_h})
@@ -279,10 +312,20 @@ class VehicleModel(ABC):
         if not T > 0:
             raise InputError(f"--duration: must be > 0 s, got {duration_s}")
         from mbs import solver
-        solver.check_run(T, model.params["solver.time_step_s"])   # step and memory, before anything is allocated
+        h = model.params["solver.time_step_s"]
+        streamed = record_dir is not None and math.isfinite(T) and (
+            solver.run_steps(T, h) > solver.STREAM_ABOVE_STEPS if stream is None else bool(stream))
+        steps = solver.check_run(T, h, streamed=streamed)   # step and memory, before anything is allocated
         system = model.build(rd, T, speed_profile=speed_profile)
         try:
-            result = ride(system, model.solver_settings(T))
+            if record_dir is not None:
+                from mbs.record import bytes_per_row
+                from mbs.signals import csv_bytes_per_row
+                n = len(system.record_names())
+                place = Path(record_dir).parent
+                solver.check_disk(place, (steps + 2) * (csv_bytes_per_row(n) + (bytes_per_row(n) if streamed else 0)),
+                                  out_name or str(place))
+            result = ride(system, model.solver_settings(T), record_dir if streamed else None)
         finally:
             system.release()
         result.params, result.road = model.params, rd

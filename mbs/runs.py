@@ -51,33 +51,61 @@ def read_speed_profile(path):
 
 
 def ride(name: str, road_spec="cosine-bump", speed_km_h=None, duration_s=None, overrides=None,
-         param_file=None, speed_profile=None, variant=None) -> tuple[_ride.RideResult, object, object]:
+         param_file=None, speed_profile=None, variant=None, record_dir=None,
+         stream: bool | None = None, out_name: str | None = None) -> tuple[_ride.RideResult, object, object]:
     """Static equilibrium, then the time response over the road. Returns (result, params, road).
 
     ``speed_profile``: (times_s, speeds_km_h) or a CSV path, for models that take one (the tractor).
+    ``record_dir``, ``stream``, ``out_name``: where a long ride streams its record
+    (:meth:`mbs.model.VehicleModel.ride`).
     """
     m = model(name, overrides, param_file, variant)
     if isinstance(speed_profile, (str, Path)):
         speed_profile = read_speed_profile(speed_profile)
-    result = m.ride(road_spec, speed_km_h, duration_s, speed_profile)
+    result = m.ride(road_spec, speed_km_h, duration_s, speed_profile, record_dir=record_dir, stream=stream,
+                    out_name=out_name)
     return result, result.params, result.road
 
 
 RIDE_FILES = ("signals.csv", "summary.json")
+#: the folder a streamed record takes inside the staging directory (the prefix keeps it out of the commit)
+RECORD_DIR = output.STAGING_PREFIX + "record"
 
 
 def write_ride(out_dir, result: _ride.RideResult, p, rd, road_spec: str) -> Path:
     """``signals.csv`` (time_s first, units in the names) and ``summary.json``, each replaced atomically;
     other files in ``out_dir`` stay (:func:`mbs.output.owned_files`)."""
-    from mbs.signals import Signals, write_signal_csv
     with output.owned_files(out_dir) as tmp:
-        names = list(result.channels)
-        sig = Signals(time_s=result.time_s, channels={n: result.channels[n] for n in names})
-        write_signal_csv(tmp / "signals.csv", sig,
+        write_ride_files(tmp, result, p, rd, road_spec)
+    return Path(out_dir)
+
+
+def ride_into(out_dir, name: str, road_spec="cosine-bump", stream: bool | None = None, what: str = "--out",
+              **kwargs):
+    """:func:`ride` and :func:`write_ride` in one staging directory: a long ride streams its record there
+    (bounded memory), and a failure or an interrupt at any point leaves nothing behind. Returns
+    (result, params, road); a streamed result's channels are gone once this returns."""
+    with output.owned_files(out_dir) as tmp:
+        result, p, rd = ride(name, road_spec, record_dir=tmp / RECORD_DIR, stream=stream,
+                             out_name=f"{what} {out_dir}", **kwargs)
+        write_ride_files(tmp, result, p, rd, road_spec)
+    return result, p, rd
+
+
+def write_ride_files(directory, result: _ride.RideResult, p, rd, road_spec: str) -> None:
+    """``signals.csv`` and ``summary.json`` written into ``directory`` (a staging directory)."""
+    from mbs.signals import write_signal_columns
+    directory = Path(directory)
+    names = list(result.channels)
+    if result.record is not None:
+        column = result.record.column
+    else:
+        def column(name, start, stop):
+            return result.channels[name][start:stop]
+    write_signal_columns(directory / "signals.csv", names, result.time_s, column,
                          header_comments=[f"model: {result.model}", f"road: {road_spec}",
                                           "displacements from static equilibrium; tyre forces in compression"])
-        info = rd.info() if hasattr(rd, "info") else {"name": str(road_spec)}
-        summary = {"model": result.model, "road": info, **result.summary, "files": list(RIDE_FILES),
-                   "provenance": provenance.record(p, road_spec=road_spec)}
-        provenance.write_json(tmp / "summary.json", summary)
-    return Path(out_dir)
+    info = rd.info() if hasattr(rd, "info") else {"name": str(road_spec)}
+    summary = {"model": result.model, "road": info, **result.summary, "files": list(RIDE_FILES),
+               "provenance": provenance.record(p, road_spec=road_spec)}
+    provenance.write_json(directory / "summary.json", summary)

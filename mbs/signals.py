@@ -278,8 +278,18 @@ def read_signal_csv(
     return Signals(t.copy(), chans, units, source=table.path, metadata=meta)
 
 
-def _write_block(fh, block: np.ndarray, fmt: str):
+#: rows written per block (numpy's savetxt on a block of the columns)
+WRITE_BLOCK_ROWS = 20000
+
+
+def _write_block(fh, block: np.ndarray, fmt):
     np.savetxt(fh, block, fmt=fmt, delimiter=",")
+
+
+def csv_bytes_per_row(n_channels: int) -> int:
+    """At most this many bytes a row of a written signal CSV takes: the time as %.15g and each channel as
+    %.10g with sign, exponent and separator."""
+    return 23 + 18 * n_channels
 
 
 def write_signal_csv(
@@ -298,24 +308,46 @@ def write_signal_csv(
 
     header_comments: lines (or a mapping written as ``key: value``) written as ``# ...`` before the header.
     """
-    path = Path(path)
-    where = str(path)
+    where = str(Path(path))
     if not isinstance(signals, Signals):
         raise InputError(f"{where}: expected a Signals object to write, got {type(signals).__name__}")
-    names = list(signals.channels)
+    return write_signal_columns(path, list(signals.channels), signals.time_s,
+                                lambda name, start, stop: signals.channels[name][start:stop],
+                                header_comments, sampling_rtol=sampling_rtol)
+
+
+def write_signal_columns(
+    path,
+    names: list[str],
+    time_s,
+    column,
+    header_comments: Iterable[str] | Mapping[str, object] | str | None = None,
+    *,
+    sampling_rtol: float | None = DEFAULT_SAMPLING_RTOL,
+) -> Path:
+    """:func:`write_signal_csv` for channels read piece by piece: ``column(name, start, stop)`` gives rows
+    ``start:stop`` of a channel (a record on disk, :mod:`mbs.record`), so only a block of rows and one
+    channel at a time are in memory. The same checks, the same file to the last byte."""
+    path = Path(path)
+    where = str(path)
     for name in names:
         if name == TIME_COLUMN or "," in name or "\n" in name or not name.strip():
             raise InputError(f"{where}: invalid channel name {name!r}")
         unit_of(name, where)
-    t = signals.time_s
+    t = np.asarray(time_s, dtype=float)
     check_time_base(t, where, sampling_rtol=sampling_rtol)
+    n = t.size
     for name in names:
-        bad = np.flatnonzero(~np.isfinite(signals.channels[name]))
+        x = np.asarray(column(name, 0, n), dtype=float)
+        if x.shape != (n,):
+            raise InputError(f"{where}: channel {name!r} has shape {x.shape}, expected ({n},) like time_s")
+        bad = np.flatnonzero(~np.isfinite(x))
         if bad.size:
             raise InputError(
                 f"{where}: channel {name!r} has a non-finite value at sample {bad[0]} (t = {t[bad[0]]:.9g} s); "
                 "expected finite numbers"
             )
+        del x
     if header_comments is None:
         comments: list[str] = []
     elif isinstance(header_comments, str):
@@ -329,13 +361,13 @@ def write_signal_csv(
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise InputError(f"{where}: directory {str(directory)!r} does not exist")
-    data = np.column_stack([t] + [signals.channels[n] for n in names])
     fmt = ["%.15g"] + ["%.10g"] * len(names)
     with atomic_file(directory / path.name) as fh:
         for c in lines:
             fh.write(f"# {c}\n")
         fh.write(",".join([TIME_COLUMN] + names) + "\n")
-        chunk = 20000
-        for start in range(0, data.shape[0], chunk):
-            _write_block(fh, data[start : start + chunk], fmt)
+        for start in range(0, n, WRITE_BLOCK_ROWS):
+            stop = min(n, start + WRITE_BLOCK_ROWS)
+            block = np.column_stack([t[start:stop]] + [column(name, start, stop) for name in names])
+            _write_block(fh, block, fmt)
     return path

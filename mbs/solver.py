@@ -23,17 +23,23 @@ from contextlib import contextmanager
 import numpy as np
 import exudyn as exu
 
-from mbs.errors import InputError, SolverError
+from mbs.errors import InputError, OutputError, SolverError
 
 # The highest frequency a ride result is used for: the upper end of ISO 2631-1's whole-body range (Wk, Wd
 # up to the 80 Hz band). The recorded channels must sample it at least twice a period (Nyquist).
 F_INTEREST_MAX_HZ = 80.0
 MIN_STEPS = 10            # fewer steps than this over the whole run is no time history
-# Peak memory a ride needs per time step: the road under each contact tabulated per step (and its symbolic
-# form), Exudyn's sensor storage, the channels read out and the table written. Measured: 0.7 kB a step for
-# the 5-DOF wheel loader (21 channels), 2.7 kB for the half vehicle and for the tractor (30 channels);
-# rounded up for models with more channels.
+# Peak memory a ride needs per time step when its record is held in memory: the road under each contact
+# tabulated per step (and its symbolic form), Exudyn's sensor storage, the channels read out and the table
+# written. Measured: 0.7 kB a step for the 5-DOF wheel loader (21 channels), 2.7 kB for the half vehicle
+# and for the tractor (30 channels); rounded up for models with more channels.
 BYTES_PER_STEP = 4096
+# The same when the record streams to disk (mbs.record): the time column, the few columns read back at
+# once for the summary and the table, and the road's tables. MEASURED_STREAMED below.
+STREAMED_BYTES_PER_STEP = 256
+# A ride with more steps than this streams its record when it has a place on disk for it (``mbs ride``):
+# 100 s at 2 ms, about 200-300 MB held in memory.
+STREAM_ABOVE_STEPS = 50_000
 MEMORY_FRACTION = 0.5     # a run may use at most half the memory available when it starts
 
 
@@ -52,11 +58,17 @@ def available_memory_bytes() -> int | None:
         return None
 
 
-def check_run(end_time_s: float, time_step_s: float, duration_name: str = "--duration") -> int:
-    """The number of time steps of a run, after checking the step and the memory it would need."""
+def run_steps(end_time_s: float, time_step_s: float) -> int:
+    return int(math.ceil(end_time_s / time_step_s - 1e-9))
+
+
+def check_run(end_time_s: float, time_step_s: float, duration_name: str = "--duration",
+              streamed: bool = False) -> int:
+    """The number of time steps of a run, after checking the step and the memory it would need (``streamed``:
+    with its record streamed to disk, :mod:`mbs.record`)."""
     if not math.isfinite(end_time_s) or not end_time_s > 0:
         raise InputError(f"{duration_name} {end_time_s:g}: expected a finite time > 0 s")
-    steps = int(math.ceil(end_time_s / time_step_s - 1e-9))
+    steps = run_steps(end_time_s, time_step_s)
     if steps < MIN_STEPS:
         raise InputError(f"solver.time_step_s = {time_step_s:g} s: only {steps} step(s) over the {end_time_s:g} s "
                          f"run; expected at least {MIN_STEPS} (a step of at most {end_time_s / MIN_STEPS:g} s)")
@@ -66,13 +78,32 @@ def check_run(end_time_s: float, time_step_s: float, duration_name: str = "--dur
                          f"({F_INTEREST_MAX_HZ:g} Hz, the upper end of ISO 2631-1's range); expected a step of "
                          f"at most {1.0 / (2.0 * F_INTEREST_MAX_HZ):g} s")
     available = available_memory_bytes()
-    need = steps * BYTES_PER_STEP
+    per_step = STREAMED_BYTES_PER_STEP if streamed else BYTES_PER_STEP
+    need = steps * per_step
     if available is not None and need > MEMORY_FRACTION * available:
+        how = f"{per_step} B a step with the record streamed to disk" if streamed else f"{per_step // 1024} kB a step"
         raise InputError(f"{duration_name} {end_time_s:g} s at solver.time_step_s = {time_step_s:g} s: {steps:,} "
-                         f"time steps would need about {_gib(need)} ({BYTES_PER_STEP // 1024} kB a step), more than "
+                         f"time steps would need about {_gib(need)} ({how}), more than "
                          f"the limit of {_gib(MEMORY_FRACTION * available)} (half the memory available); shorten "
                          "the run or lengthen the step")
     return steps
+
+
+def check_disk(place, need_bytes: float, name: str | None = None) -> None:
+    """Refuse a run whose files would not fit on the disk of ``place`` (or its nearest existing parent);
+    ``name``: the place as the message names it."""
+    import shutil
+    from pathlib import Path
+    p = Path(place)
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    try:
+        free = shutil.disk_usage(p).free
+    except OSError:
+        return
+    if need_bytes > free:
+        raise OutputError(f"{name or place}: the run's files would need about {_gib(need_bytes)} of disk, more than "
+                         f"the {_gib(free)} free there; free some space, write elsewhere or shorten the run")
 
 
 def _gib(n: float) -> str:

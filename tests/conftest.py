@@ -14,6 +14,8 @@ SLOW_TESTS = {
     "test_speed_profile.py::test_speed_profile_from_file_reaches_the_bump_later",
     "test_tractor_studies.py::test_ride_window_is_the_time_on_the_track",
     "test_tractor_rigid_ring.py::test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt",
+    "test_record.py::test_a_streamed_ride_needs_no_more_memory_when_it_is_longer",
+    "test_record.py::test_an_interrupted_streamed_ride_leaves_no_debris",
 }
 
 

@@ -20,17 +20,32 @@ class RideResult:
     summary: dict = field(default_factory=dict)
     params: object = None      # the parameters the ride ran with (after overrides)
     road: object = None
+    record: object = None      # a streamed ride's mbs.record.ChannelRecord (``channels`` then read from it)
 
 
-def ride(model: System, settings) -> RideResult:
-    """Static equilibrium, then implicit generalized-alpha integration to ``model.end_time_s``."""
+def ride(model: System, settings, record_dir=None) -> RideResult:
+    """Static equilibrium, then implicit generalized-alpha integration to ``model.end_time_s``.
+
+    ``record_dir``: stream the channels to raw files in this new folder while solving
+    (:mod:`mbs.record`; bounded memory) instead of holding them; the result then reads them from there."""
     model.equilibrium(settings)
     model.static_values = model.read_static()
     t0 = _time.perf_counter()
-    solver.solve_dynamic(model.mbs, settings)
+    if record_dir is None:
+        solver.solve_dynamic(model.mbs, settings)
+        wall = _time.perf_counter() - t0
+        time, channels = drop_clock_residue(*model.read_channels())
+        return RideResult(model.name, time, channels, wall, summarise(time, channels, wall))
+    from mbs.record import ChannelRecord, RecordChannels, streaming
+    record = ChannelRecord(record_dir)
+    with streaming(model, record):
+        solver.solve_dynamic(model.mbs, settings)
     wall = _time.perf_counter() - t0
-    time, channels = drop_clock_residue(*model.read_channels())
-    return RideResult(model.name, time, channels, wall, summarise(time, channels, wall))
+    time = record.column("time_s")
+    kept, _ = drop_clock_residue(time, {})
+    record.truncate(len(kept))
+    channels = RecordChannels(record)
+    return RideResult(model.name, kept, channels, wall, summarise(kept, channels, wall), record=record)
 
 
 def drop_clock_residue(time, channels):
