@@ -100,6 +100,11 @@ class PitchPlaneVehicle(VehicleModel):
     the static solve find the deflections (the hand check of statics). Subclasses implement
     :meth:`assemble_preloaded` with the preload factor (1 or 0)."""
 
+    #: the road under each contact compiled as a tree over its segments in time (mbs.tyres.point_contact):
+    #: on a road sampled on the time grid a segment a step, measured 1.3-1.7 kB a step for the half vehicle
+    #: (two contacts, its build on a 1000 m ISO 8608 road for 120 s and 600 s)
+    ROAD_BYTES_PER_STEP = 2048
+
     def assemble(self, road=None, end_time_s: float = 0.0, preload: str = "design"):
         if preload not in ("design", "none"):
             raise ValueError(f"preload must be 'design' or 'none', got {preload!r}")

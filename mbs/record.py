@@ -17,6 +17,7 @@ The files live in a folder the caller owns: ``mbs ride`` puts it inside its stag
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,7 +25,9 @@ from pathlib import Path
 import numpy as np
 
 #: Exudyn's storage is emptied every this many steps: 10 000 tractor steps are 10 MB of stored rows and
-#: their channels; the restart costs about a millisecond.
+#: their channels. The pre-step function costs about 1 us a step (tractor, 60 s: 0.04 s of 6.3 s CPU); the
+#: read-out of the stretches (1.1 s there, mostly the tyres' numpy twins) is the work the in-memory path
+#: does after the run.
 STRETCH_STEPS = 10_000
 TIME = "time_s"
 _DTYPE = np.dtype("=f8")
@@ -39,13 +42,14 @@ class ChannelRecord:
         self.directory.mkdir(parents=False, exist_ok=False)
         self.names: list[str] = []          # the channels, without time_s
         self.rows = 0
+        self.read_out_s = 0.0               # wall time spent reading stretches out of Exudyn and writing them
         self._files: dict[str, object] = {}
 
     def _path(self, index: int) -> Path:
         return self.directory / f"{index:04d}.f64"
 
-    def append(self, time, channels: Mapping) -> None:
-        n = len(time)
+    def append(self, time_s, channels: Mapping) -> None:
+        n = len(time_s)
         if n == 0:
             return
         if not self._files and self.rows == 0:
@@ -53,7 +57,7 @@ class ChannelRecord:
             self._files = {name: open(self._path(i), "wb") for i, name in enumerate([TIME, *self.names])}
         elif list(channels) != self.names:
             raise ValueError(f"record {self.directory}: channels changed between stretches")
-        for name, x in ((TIME, time), *channels.items()):
+        for name, x in ((TIME, time_s), *channels.items()):
             a = np.ascontiguousarray(x, dtype=_DTYPE)
             if a.shape != (n,):
                 raise ValueError(f"record {self.directory}: channel {name!r} has shape {a.shape}, expected ({n},)")
@@ -125,10 +129,12 @@ class _Drain:
         return True
 
     def flush(self, mbs) -> None:
+        start = time.perf_counter()
         stored = {s: np.asarray(mbs.GetSensorStoredData(s)) for s in self.sensors}
         if stored and next(iter(stored.values())).size:
-            time, channels = self.system.channels_from(stored)
-            self.record.append(time, channels)
+            t, channels = self.system.channels_from(stored)
+            self.record.append(t, channels)
+        self.record.read_out_s += time.perf_counter() - start
 
 
 @contextmanager

@@ -40,7 +40,8 @@ def ride(model: System, settings, record_dir=None) -> RideResult:
     record = ChannelRecord(record_dir)
     with streaming(model, record):
         solver.solve_dynamic(model.mbs, settings)
-    wall = _time.perf_counter() - t0
+    # the integration alone, as in memory (where the read-out comes after it)
+    wall = _time.perf_counter() - t0 - record.read_out_s
     time = record.column("time_s")
     kept, _ = drop_clock_residue(time, {})
     record.truncate(len(kept))
