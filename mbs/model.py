@@ -194,8 +194,8 @@ class VehicleModel(ABC):
     SUBFILE_PREFIXES: ClassVar[dict] = {}   # --set prefixes aimed at property files the model refers to
     DOF_NAMES: ClassVar[tuple[str, ...]] = ()
     TAKES_SPEED_PROFILE: ClassVar[bool] = False
-    #: memory the road input takes per time step at most, when it is tabulated in time (the pitch-plane
-    #: models' compiled road under each contact); counted in the estimate of a streamed ride
+    #: memory the road input takes per time step on the road at most, when it is compiled in time (the
+    #: pitch-plane models' road under each contact); counted in the estimate of a streamed ride
     ROAD_BYTES_PER_STEP: ClassVar[int] = 0
 
     def __init__(self, params: Params, **build_options):
@@ -318,8 +318,11 @@ class VehicleModel(ABC):
         h = model.params["solver.time_step_s"]
         streamed = record_dir is not None and math.isfinite(T) and (
             solver.run_steps(T, h) > solver.STREAM_ABOVE_STEPS if stream is None else bool(stream))
-        # step and memory, before anything is allocated
-        steps = solver.check_run(T, h, streamed=streamed, road_bytes_per_step=self.ROAD_BYTES_PER_STEP)
+        # step and memory, before anything is allocated; a road compiled in time costs while on it
+        x_end = getattr(rd, "x_end", getattr(rd, "length_m", None))
+        on_road = T if x_end is None else min(T, model.default_duration_s(rd))
+        steps = solver.check_run(T, h, streamed=streamed,
+                                 road_bytes=self.ROAD_BYTES_PER_STEP * solver.run_steps(on_road, h))
         system = model.build(rd, T, speed_profile=speed_profile)
         try:
             if record_dir is not None:

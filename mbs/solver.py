@@ -34,10 +34,12 @@ MIN_STEPS = 10            # fewer steps than this over the whole run is no time 
 # written. Measured: 0.7 kB a step for the 5-DOF wheel loader (21 channels), 2.7 kB for the half vehicle
 # and for the tractor (30 channels); rounded up for models with more channels.
 BYTES_PER_STEP = 4096
-# The same when the record streams to disk (mbs.record): what still grows per step is the time column and
-# the columns read back at once for the summary and the table's checks (measured: 37 B a step for the
-# 5-DOF wheel loader, TRACTOR_STREAMED B for the tractor), rounded up; a model whose road input is
-# tabulated per step adds its own share (VehicleModel.ROAD_BYTES_PER_STEP).
+# The same when the record streams to disk (mbs.record): what still grows per step is the time column, the
+# columns read back one at a time for the summary and the table's checks, and the road's tables built on
+# the time grid (measured, peak growth per step: 4-7 B for the tractor from 30 s to 600 s, 37 B for the
+# 5-DOF wheel loader from 10 s to 80 s, 81 B for the half vehicle from 60 s to 3600 s after a 100 m road,
+# all of it the road's time grid during the build), rounded up. A road compiled segment by segment in time
+# adds its own share while the vehicle is on it (VehicleModel.ROAD_BYTES_PER_STEP).
 STREAMED_BYTES_PER_STEP = 128
 # A ride with more steps than this streams its record when it has a place on disk for it (``mbs ride``):
 # 100 s at 2 ms, about 200-300 MB held in memory.
@@ -65,10 +67,10 @@ def run_steps(end_time_s: float, time_step_s: float) -> int:
 
 
 def check_run(end_time_s: float, time_step_s: float, duration_name: str = "--duration",
-              streamed: bool = False, road_bytes_per_step: int = 0) -> int:
+              streamed: bool = False, road_bytes: float = 0.0) -> int:
     """The number of time steps of a run, after checking the step and the memory it would need (``streamed``:
-    with its record streamed to disk, :mod:`mbs.record`, plus ``road_bytes_per_step`` for a road input
-    tabulated per step, which the in-memory figure includes)."""
+    with its record streamed to disk, :mod:`mbs.record`, plus ``road_bytes`` for a road input compiled
+    step by step, which the in-memory figure includes)."""
     if not math.isfinite(end_time_s) or not end_time_s > 0:
         raise InputError(f"{duration_name} {end_time_s:g}: expected a finite time > 0 s")
     steps = run_steps(end_time_s, time_step_s)
@@ -81,11 +83,10 @@ def check_run(end_time_s: float, time_step_s: float, duration_name: str = "--dur
                          f"({F_INTEREST_MAX_HZ:g} Hz, the upper end of ISO 2631-1's range); expected a step of "
                          f"at most {1.0 / (2.0 * F_INTEREST_MAX_HZ):g} s")
     available = available_memory_bytes()
-    per_step = STREAMED_BYTES_PER_STEP + road_bytes_per_step if streamed else BYTES_PER_STEP
-    need = steps * per_step
+    need = steps * STREAMED_BYTES_PER_STEP + road_bytes if streamed else steps * BYTES_PER_STEP
     if available is not None and need > MEMORY_FRACTION * available:
-        how = (f"{per_step:,} B a step with the record streamed to disk" if streamed
-               else f"{per_step // 1024} kB a step")
+        how = (f"{need / steps:,.0f} B a step with the record streamed to disk, the road included" if streamed
+               else f"{BYTES_PER_STEP // 1024} kB a step")
         raise InputError(f"{duration_name} {end_time_s:g} s at solver.time_step_s = {time_step_s:g} s: {steps:,} "
                          f"time steps would need about {_gib(need)} ({how}), more than "
                          f"the limit of {_gib(MEMORY_FRACTION * available)} (half the memory available); shorten "

@@ -79,10 +79,10 @@ def test_a_run_that_would_not_fit_in_memory_is_refused_with_the_estimate_and_the
     monkeypatch.setattr(solver, "available_memory_bytes", lambda: 8 * 2**30)
     assert main(["ride", "wheel-loader-5dof", "--duration", "1e5", "--out", str(tmp_path / "r")]) == 2
     line = error_line(capsys.readouterr().err)
-    # 1e5 s / 1 ms = 1e8 steps, streamed to disk: 128 B each and 2048 B for the road tabulated in time,
-    # 203 GiB; limit half of 8 GiB
-    assert ("100,000,000 time steps would need about 203 GiB (2,176 B a step with the record streamed to "
-            "disk)" in line and "limit of 4 GiB" in line), line
+    # 1e5 s / 1 ms = 1e8 steps, streamed to disk at 128 B each = 11.9 GiB, and the road compiled in time
+    # 2 kB a step while the wheels are on it (the default duration, 15.7 s): 11.95 GiB; limit half of 8 GiB
+    assert ("100,000,000 time steps would need about 12 GiB (128 B a step with the record streamed to "
+            "disk, the road included)" in line and "limit of 4 GiB" in line), line
     # held in memory: 4 kB a step
     assert main(["ride", "wheel-loader-5dof", "--duration", "1e5", "--record", "memory",
                  "--out", str(tmp_path / "r")]) == 2
