@@ -101,8 +101,9 @@ class PitchPlaneVehicle(VehicleModel):
     :meth:`assemble_preloaded` with the preload factor (1 or 0)."""
 
     #: the road under each contact compiled as a tree over its segments in time (mbs.tyres.point_contact):
-    #: on a road sampled on the time grid a segment a step, measured 1.3-1.7 kB a step for the half vehicle
-    #: (two contacts, its build on a 1000 m ISO 8608 road for 120 s and 600 s)
+    #: on a road sampled on the time grid a segment a step: the half vehicle's two contacts took 1.3-1.7 kB
+    #: a step in its build on a 1000 m ISO 8608 road (120 s, 600 s), and its streamed ride on a 2500 m road
+    #: grew by 1.78 kB a step from 60 s to 600 s (bench/long_ride.py)
     ROAD_BYTES_PER_STEP = 2048
 
     def assemble(self, road=None, end_time_s: float = 0.0, preload: str = "design"):

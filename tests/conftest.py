@@ -16,6 +16,7 @@ SLOW_TESTS = {
     "test_tractor_rigid_ring.py::test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt",
     "test_record.py::test_a_streamed_ride_needs_no_more_memory_when_it_is_longer",
     "test_record.py::test_an_interrupted_streamed_ride_leaves_no_debris",
+    "test_record.py::test_a_streamed_tractor_ride_writes_the_same_files_as_one_held_in_memory",
 }
 
 

@@ -64,6 +64,16 @@ def test_a_streamed_ride_writes_the_same_files_as_one_held_in_memory(tmp_path, c
     assert listing(tmp_path / "disk") == ["signals.csv", "summary.json"]
 
 
+def test_a_streamed_tractor_ride_writes_the_same_files_as_one_held_in_memory(tmp_path, capsys, stretches):
+    """The tractor: its tyre forces come from the enveloped tyre's numpy twin, stretch by stretch."""
+    args = ["--road", "bump-track", "--duration", "6"]
+    assert main(["ride", "tractor", *args, "--record", "memory", "--out", str(tmp_path / "memory")]) == 0
+    assert main(["ride", "tractor", *args, "--record", "disk", "--out", str(tmp_path / "disk")]) == 0
+    assert len(stretches) == 3000 // 700 + 1
+    assert (tmp_path / "disk/signals.csv").read_bytes() == (tmp_path / "memory/signals.csv").read_bytes()
+    assert _summary(tmp_path / "disk/summary.json") == _summary(tmp_path / "memory/summary.json")
+
+
 def models_step(name: str) -> float:
     from mbs import models
     return models.get(name).params["solver.time_step_s"]
