@@ -319,19 +319,21 @@ class VehicleModel(ABC):
         streamed = record_dir is not None and math.isfinite(T) and (
             solver.run_steps(T, h) > solver.STREAM_ABOVE_STEPS if stream is None else bool(stream))
         # step and memory, before anything is allocated; a road compiled in time costs while on it
-        x_end = getattr(rd, "x_end", getattr(rd, "length_m", None))
-        on_road = T if x_end is None else min(T, model.default_duration_s(rd))
-        steps = solver.check_run(T, h, streamed=streamed,
-                                 road_bytes=self.ROAD_BYTES_PER_STEP * solver.run_steps(on_road, h))
+        road_bytes = 0
+        if streamed and self.ROAD_BYTES_PER_STEP:
+            x_end = getattr(rd, "x_end", getattr(rd, "length_m", None))
+            on_road = T if x_end is None else min(T, model.default_duration_s(rd))
+            road_bytes = self.ROAD_BYTES_PER_STEP * solver.run_steps(on_road, h)
+        steps = solver.check_run(T, h, streamed=streamed, road_bytes=road_bytes)
         system = model.build(rd, T, speed_profile=speed_profile)
         try:
             if record_dir is not None:
                 from mbs.record import bytes_per_row
                 from mbs.signals import csv_bytes_per_row
                 n = len(system.record_names())
+                per_row = csv_bytes_per_row(n) + (bytes_per_row(n) if streamed else 0)
                 place = Path(record_dir).parent
-                solver.check_disk(place, (steps + 2) * (csv_bytes_per_row(n) + (bytes_per_row(n) if streamed else 0)),
-                                  out_name or str(place))
+                solver.check_disk(place, (steps + 2) * per_row, out_name or str(place))
             result = ride(system, model.solver_settings(T), record_dir if streamed else None)
         finally:
             system.release()

@@ -90,20 +90,31 @@ def test_only_long_rides_stream_by_default(tmp_path, capsys, monkeypatch, stretc
 
 
 def test_a_ride_whose_files_would_not_fit_on_the_disk_is_refused_before_solving(tmp_path, capsys, monkeypatch):
+    import re
     import mbs.analysis.ride as R
-    Usage = namedtuple("Usage", "total used free")
-    monkeypatch.setattr(shutil, "disk_usage", lambda p: Usage(2**30, 2**30 - 2**20, 2**20))   # 1 MiB free
-    monkeypatch.setattr(R, "ride", lambda *a, **k: pytest.fail("the ride was solved"))
+    from mbs import record as rec
     work = tmp_path / "work"
     work.mkdir()
     (work / "thesis.tex").write_text("hi\n")
-    # 10 s of the 5-DOF model: 10 001 rows of 21 channels, a 4 MB table at most
-    assert main(["ride", "wheel-loader-5dof", "--duration", "10", "--out", str(work / "run")]) == 2
-    line = one_error_line(capsys.readouterr().err)
-    assert line.startswith(f"mbs: error: --out {work / 'run'}: the run's files would need about ") and "of disk, more than the 0.000977 GiB free there" in line, line
-    assert listing(work) == ["thesis.tex"]
-    monkeypatch.undo()                                                   # the disk as it is
-    assert main(["ride", "wheel-loader-5dof", "--duration", "1", "--out", str(work / "run")]) == 0
+    # the files of a 10 s ride of the 5-DOF model (10 001 rows), on the disk as it is
+    assert main(["ride", "wheel-loader-5dof", "--duration", "10", "--out", str(tmp_path / "done")]) == 0
+    table = (tmp_path / "done/signals.csv").stat().st_size
+    n = len((tmp_path / "done/signals.csv").read_text().splitlines()[3].split(",")) - 1
+    raw = rec.bytes_per_row(n) * 10_001
+
+    Usage = namedtuple("Usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: Usage(2**30, 2**30 - 2**20, 2**20))   # 1 MiB free
+    monkeypatch.setattr(R, "ride", lambda *a, **k: pytest.fail("the ride was solved"))
+    for mode, files in (("memory", table), ("disk", table + raw)):
+        assert main(["ride", "wheel-loader-5dof", "--duration", "10", "--record", mode,
+                     "--out", str(work / "run")]) == 2
+        line = one_error_line(capsys.readouterr().err)
+        assert line.startswith(f"mbs: error: --out {work / 'run'}: the run's files would need about "), line
+        assert line.endswith("GiB of disk, more than the 0.000977 GiB free there; free some space, write "
+                             "elsewhere or shorten the run"), line
+        need = float(re.search(r"about ([0-9.e+-]+) GiB", line).group(1)) * 2**30
+        assert files <= need < 2 * files, (mode, files, need)    # an upper bound, not a wild one
+        assert listing(work) == ["thesis.tex"]
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc to see the signal handlers")
