@@ -43,6 +43,7 @@ class ChannelRecord:
         self.names: list[str] = []          # the channels, without time_s
         self.rows = 0
         self.read_out_s = 0.0               # wall time spent reading stretches out of Exudyn and writing them
+        self._last_time = -np.inf
         self._files: dict[str, object] = {}
 
     def _path(self, index: int) -> Path:
@@ -52,6 +53,9 @@ class ChannelRecord:
         n = len(time_s)
         if n == 0:
             return
+        if self.rows and not time_s[0] > self._last_time:
+            raise ValueError(f"record {self.directory}: a stretch starts at t = {time_s[0]!r} s, not after the "
+                             f"last one's end at {self._last_time!r} s")
         if not self._files and self.rows == 0:
             self.names = list(channels)
             self._files = {name: open(self._path(i), "wb") for i, name in enumerate([TIME, *self.names])}
@@ -63,6 +67,7 @@ class ChannelRecord:
                 raise ValueError(f"record {self.directory}: channel {name!r} has shape {a.shape}, expected ({n},)")
             self._files[name].write(a.tobytes())
         self.rows += n
+        self._last_time = float(time_s[-1])
 
     def close(self) -> None:
         for fh in self._files.values():
@@ -126,6 +131,9 @@ class _Drain:
             self.flush(mbs)
             # empties the sensors' storage (a new output stage); the solver state is not touched
             mbs.sys["dynamicSolver"].InitializeSolverOutput(mbs, mbs.sys["simulationSettings"])
+            if self.sensors and np.asarray(mbs.GetSensorStoredData(self.sensors[0])).size:
+                raise RuntimeError("Exudyn kept its sensor storage after InitializeSolverOutput: this version "
+                                   "cannot stream a record (use --record memory)")
         return True
 
     def flush(self, mbs) -> None:

@@ -168,3 +168,24 @@ def test_a_streamed_ride_needs_no_more_memory_when_it_is_longer(tmp_path):
     grow_disk = (peaks["disk", 80] - peaks["disk", 10]) * 1024 / steps
     assert grow_mem > 300, peaks          # the reference: the in-memory record does grow
     assert grow_disk < 0.1 * grow_mem, (grow_disk, grow_mem, peaks)
+
+
+def test_a_record_reads_back_what_was_appended_and_refuses_stretches_out_of_order(tmp_path):
+    import numpy as np
+    r = record.ChannelRecord(tmp_path / "r")
+    t = np.arange(10) * 0.5
+    x = np.sin(t) * 1e-300                         # every bit must come back, tiny values too
+    r.append(t[:4], {"a_m": x[:4], "b_N": -t[:4]})
+    r.append(t[4:], {"a_m": x[4:], "b_N": -t[4:]})
+    with pytest.raises(ValueError, match="not after"):
+        r.append(t[8:], {"a_m": x[8:], "b_N": -t[8:]})         # the same times again
+    with pytest.raises(ValueError, match="channels changed"):
+        r.append(t[:1] + 99, {"a_m": x[:1]})
+    r.close()
+    assert r.rows == 10 and r.names == ["a_m", "b_N"]
+    assert np.array_equal(r.column("time_s"), t) and np.array_equal(r.column("a_m"), x)
+    assert np.array_equal(r.column("b_N", 3, 7), -t[3:7])
+    r.truncate(9)
+    assert np.array_equal(record.RecordChannels(r)["a_m"], x[:9]) and list(record.RecordChannels(r)) == ["a_m", "b_N"]
+    with pytest.raises(FileExistsError):
+        record.ChannelRecord(tmp_path / "r")                   # never into an existing folder
