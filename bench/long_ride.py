@@ -1,6 +1,6 @@
 """Benchmark: peak memory and speed of long rides with the record streamed to disk (``mbs ride --record
 disk``, mbs/record.py) and held in memory (``--record memory``, the reference), run alternately in the same
-session, each ride in its own process (peak resident memory from its rusage).
+session, each ride in its own process (peak resident memory: its VmHWM, Linux).
 
 For each duration: peak RSS, wall time of the whole process, the integration's real-time factor (from
 summary.json), and the growth of the peak per simulated second and per time step over the shortest ride.
@@ -22,20 +22,25 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 
+# the ride in a child that reports its own peak resident memory (VmHWM: the child's own image, where its
+# rusage would start from the parent's peak)
+_RIDE_AND_PEAK = ("import sys\nfrom mbs.cli import main\nrc = main(sys.argv[1:])\n"
+                  "print(next(ln for ln in open('/proc/self/status') if ln.startswith('VmHWM:')), file=sys.stderr)\n"
+                  "sys.exit(rc)")
+
+
 def ride(model: str, road: str, duration: float, mode: str, out: Path) -> dict:
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "mbs", "ride", model, "--road", road, "--duration",
-                             str(duration), "--record", mode, "--no-progress", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env=dict(os.environ, PYTHONPATH=str(REPO)))
-    _, status, usage = os.wait4(proc.pid, 0)
+    proc = subprocess.run([sys.executable, "-c", _RIDE_AND_PEAK, "ride", model, "--road", road, "--duration",
+                           str(duration), "--record", mode, "--no-progress", "--out", str(out)],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          env=dict(os.environ, PYTHONPATH=str(REPO)))
     wall = time.perf_counter() - t0
-    err = proc.stderr.read().decode()
-    proc.stderr.close()
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f"{model} {duration} s --record {mode} failed: {err.strip()}")
+    if proc.returncode != 0:
+        raise SystemExit(f"{model} {duration} s --record {mode} failed: {proc.stderr.strip()}")
+    peak_kib = int(proc.stderr.strip().splitlines()[-1].split()[1])
     summary = json.loads((out / "summary.json").read_text())
-    return {"peak_rss_MB": round(usage.ru_maxrss / 1024, 1), "wall_s": round(wall, 2),
+    return {"peak_rss_MB": round(peak_kib / 1024, 1), "wall_s": round(wall, 2),
             "real_time_factor_integration": round(summary["real_time_factor"], 2),
             "real_time_factor_whole_process": round(duration / wall, 2)}
 

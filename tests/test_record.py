@@ -145,16 +145,22 @@ def test_an_interrupted_streamed_ride_leaves_no_debris(tmp_path):
     assert listing(work) == ["thesis.tex"] and listing(tmp_path) == ["work", "work/thesis.tex"]
 
 
+# the ride in a child that reports its own peak resident memory: VmHWM belongs to the child's own image,
+# while its rusage would start from the parent's peak (a big pytest process) across fork and exec
+_RIDE_AND_PEAK = ("import sys\nfrom mbs.cli import main\nrc = main(sys.argv[1:])\n"
+                  "print(next(ln for ln in open('/proc/self/status') if ln.startswith('VmHWM:')), file=sys.stderr)\n"
+                  "sys.exit(rc)")
+
+
 def _peak_rss_kib(args, cwd) -> int:
-    """Peak resident memory of one ``mbs ride`` process (its own rusage, from wait4)."""
-    proc = subprocess.Popen([sys.executable, "-m", "mbs", "ride", *args], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, env=dict(os.environ, PYTHONPATH=str(REPO)), cwd=cwd)
-    _, status, usage = os.wait4(proc.pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0, proc.stderr.read()
-    proc.stderr.close()
-    return usage.ru_maxrss
+    """Peak resident memory of one ``mbs ride`` process."""
+    out = subprocess.run([sys.executable, "-c", _RIDE_AND_PEAK, "ride", *args], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=str(REPO)), cwd=cwd, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return int(out.stderr.strip().splitlines()[-1].split()[1])
 
 
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the peak memory from /proc")
 def test_a_streamed_ride_needs_no_more_memory_when_it_is_longer(tmp_path):
     """Eight times longer: in memory the peak grows by about 0.7 kB a step; streamed it must grow by less
     than a tenth of that (the time column and a column or two read back: 8-24 B a step)."""
