@@ -5,9 +5,14 @@
   solve, linearisation (mbs.solver.linearise), free decay with generalized-alpha, real-time factor for
   several mode counts.
 - ``tractor``: the full tractor over the bump track with the rigid body and with the flexible one
-  (``--set body=flexible``) for each mode count, in the same process: real-time factors side by side.
+  (``--set body=flexible``): the settings before issue 14 ('old'), each change of the new defaults alone
+  on them, the new defaults (with and without Newton relTol 1e-4) and the 16-mode reference, ``--repeat``
+  rounds in turn in the same process: wall and CPU time, real-time factors, speed-up against 'old', seat
+  and cabin peaks against the reference.
+- ``cabin``: the flexible cabin, alone and with the flexible body.
 
-Run: python bench/flexible_body.py [demo|tractor|all] [--modes 8 12 16] [--duration S] [--step S]  (prints JSON)
+Run: python bench/flexible_body.py [demo|tractor|cabin|all] [--modes 4 12 16] [--duration S] [--step S]
+     [--repeat N]  (prints JSON)
 """
 
 from __future__ import annotations
@@ -49,7 +54,7 @@ def rigid_nodes(mbs):
 def demo(n_modes: int, end_time_s: float = 2.0, h: float = 2e-3, timers: bool = False) -> dict:
     p = models.load_params("tractor")
     t0 = time.perf_counter()
-    red = FB.build(p, n_modes=n_modes)
+    red = FB.build(p, FB.load_params(overrides={"reduction.modes_tolerance_ratio": 0.0, "reduction.rear_wheels": "joined"}), n_modes=n_modes)
     t_build = time.perf_counter() - t0
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -109,16 +114,37 @@ def demo(n_modes: int, end_time_s: float = 2.0, h: float = 2e-3, timers: bool = 
 # --------------------------------------------------------------------------------------------------
 # the full tractor with the flexible body (--set body=flexible), beside the rigid tractor
 # --------------------------------------------------------------------------------------------------
-def tractor(n_modes: int | None, duration: float, time_step_s: float | None = None, cabin: bool = False) -> dict:
-    """The bump track with the rigid body (``n_modes`` None) or the flexible one with ``n_modes``
-    fixed-interface modes, the cabin rigid or (``cabin``) flexible, at the tractor's default step or
-    ``time_step_s``."""
+# the flexible body's settings before issue 14: 12 fixed-interface modes, rear wheels as rigid bodies joined
+# to 6-master interfaces, the Panhard rod's body-end bushing on a rigid marker (30 static modes)
+OLD = {"body.flexible.reduction.modes_count": 12, "body.flexible.reduction.modes_tolerance_ratio": 0.0,
+       "body.flexible.reduction.rear_wheels": "joined", "body.flexible.reduction.panhard_rod_end": "rigid"}
+# each change alone on the old settings, all together (the new defaults), and the accuracy reference
+LEVERS = {
+    "old": OLD,
+    "modes by the criterion": {**OLD, "body.flexible.reduction.modes_count": 24,
+                               "body.flexible.reduction.modes_tolerance_ratio": 0.02},
+    "rear wheels lumped": {**OLD, "body.flexible.reduction.rear_wheels": "lumped"},
+    "Panhard end on a position marker": {**OLD, "body.flexible.reduction.panhard_rod_end": "position"},
+    "new defaults": {},
+    "new defaults, Newton relTol 1e-4": {"solver.newton_relative_tolerance_ratio": 1e-4},
+    "reference: old, 16 modes": {**OLD, "body.flexible.reduction.modes_count": 16},
+}
+REFERENCE = "reference: old, 16 modes"
+PEAKS = ("seat_az_m_s2", "cabin_floor_az_m_s2")
+
+
+def tractor(overrides: dict | None, duration: float, time_step_s: float | None = None, cabin: bool = False) -> dict:
+    """The bump track with the rigid body (``overrides`` None) or the flexible one with ``overrides`` of the
+    tractor parameters, the cabin rigid or (``cabin``) flexible, at the tractor's default step or
+    ``time_step_s``. Wall and process CPU time of the integration (CPU time is less sensitive to other jobs
+    on the machine)."""
+    import os
     from mbs import runs
-    from mbs.analysis.ride import ride
+    from mbs.analysis.ride import drop_clock_residue
 
     ov = {} if time_step_s is None else {"solver.time_step_s": time_step_s}
-    if n_modes is not None:
-        ov.update({"body": "flexible", "body.flexible.reduction.modes_count": n_modes})
+    if overrides is not None:
+        ov.update({"body": "flexible", **overrides})
     if cabin:
         ov["cabin"] = "flexible"
     model = runs.model("tractor", ov)
@@ -127,13 +153,47 @@ def tractor(n_modes: int | None, duration: float, time_step_s: float | None = No
     m = model.build(runs.road("bump-track"), duration)
     t_build = time.perf_counter() - t0
     dof = solver.degree_of_freedom(m.mbs)
-    r = ride(m, model.solver_settings(duration))
-    out = {"body": "rigid" if n_modes is None else "flexible", "modes": n_modes,
-           "cabin": "flexible" if cabin else "rigid", "dof": dof["dof"],
-           "redundant_constraints": dof["redundant_constraints"], "time_step_s": p["solver.time_step_s"],
-           "build_s": round(t_build, 2), "wall_s": round(r.wall_time_s, 2),
-           "real_time_factor": round(duration / r.wall_time_s, 2), **_rms(r.channels)}
+    s = model.solver_settings(duration)
+    m.equilibrium(s)
+    w0, c0 = time.perf_counter(), time.process_time()
+    solver.solve_dynamic(m.mbs, s)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    _, ch = drop_clock_residue(*m.read_channels())
+    flex = m.flexible.get("tractor body")
+    out = {"body": "rigid" if overrides is None else "flexible", "cabin": "flexible" if cabin else "rigid",
+           "dof": dof["dof"], "redundant_constraints": dof["redundant_constraints"],
+           "time_step_s": p["solver.time_step_s"], "build_s": round(t_build, 2), "wall_s": round(wall, 2),
+           "cpu_s": round(cpu, 2), "real_time_factor": round(duration / wall, 2),
+           "real_time_factor_cpu": round(duration / cpu, 2), "load_1min": round(os.getloadavg()[0], 1),
+           **{f"{k[:-6]}_peak_m_s2": round(float(np.abs(ch[k]).max()), 5) for k in PEAKS}, **_rms(ch)}
+    if flex is not None:
+        red = flex.body.reduction
+        out.update({"modes": red.n_modes, "static_modes": red.n_static})
     m.release()
+    return out
+
+
+def levers(duration: float, repeat: int, time_step_s: float | None = None) -> dict:
+    """Every case of ``LEVERS`` and the rigid body, ``repeat`` times in turn in this process (so that other
+    jobs on the machine load them alike): median times, speed-up against 'old' (median of the per-round
+    ratios), peaks against the 16-mode reference."""
+    cases = {"rigid body": None, **LEVERS}
+    rounds = [{name: tractor(ov, duration, time_step_s) for name, ov in cases.items()} for _ in range(repeat)]
+    ref = rounds[0][REFERENCE]
+    out = {}
+    for name in cases:
+        runs_ = [r[name] for r in rounds]
+        row = dict(runs_[0])
+        for k in ("wall_s", "cpu_s", "build_s", "load_1min"):
+            row[k] = round(float(np.median([r[k] for r in runs_])), 2)
+        row["real_time_factor"] = round(duration / row["wall_s"], 2)
+        row["real_time_factor_cpu"] = round(duration / row["cpu_s"], 2)
+        row["speedup_vs_old_wall"] = round(float(np.median([r["old"]["wall_s"] / r[name]["wall_s"] for r in rounds])), 2)
+        row["speedup_vs_old_cpu"] = round(float(np.median([r["old"]["cpu_s"] / r[name]["cpu_s"] for r in rounds])), 2)
+        for k in PEAKS:
+            key = f"{k[:-6]}_peak_m_s2"
+            row[f"{k[:-6]}_peak_vs_reference_pct"] = round(100 * (row[key] / ref[key] - 1), 3)
+        out[name] = row
     return out
 
 
@@ -144,18 +204,21 @@ def _rms(ch):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", nargs="?", default="all", choices=("demo", "tractor", "all"))
-    ap.add_argument("--modes", type=int, nargs="+", default=[8, 12, 16])
+    ap.add_argument("what", nargs="?", default="all", choices=("demo", "tractor", "cabin", "all"))
+    ap.add_argument("--modes", type=int, nargs="+", default=[4, 12, 16], help="demo: mode counts")
     ap.add_argument("--duration", type=float, default=29.5, help="tractor: simulated time in s (the bump track)")
     ap.add_argument("--step", type=float, help="tractor: time step in s (default: the tractor's, 2 ms)")
+    ap.add_argument("--repeat", type=int, default=1, help="tractor: rounds over all cases")
     a = ap.parse_args()
     out = {}
     if a.what in ("demo", "all"):
         out["demo"] = [demo(n) for n in a.modes]
     if a.what in ("tractor", "all"):
-        out["tractor"] = ([tractor(None, a.duration, a.step)] + [tractor(n, a.duration, a.step) for n in a.modes]
-                          + [tractor(None, a.duration, a.step, cabin=True), tractor(12, a.duration, a.step, cabin=True)])
+        out["tractor"] = levers(a.duration, a.repeat, a.step)
         out["tractor_simulated_s"] = a.duration
+    if a.what in ("cabin", "all"):
+        out["cabin"] = {"flexible cabin": tractor(None, a.duration, a.step, cabin=True),
+                        "flexible body (new defaults) and cabin": tractor({}, a.duration, a.step, cabin=True)}
     print(json.dumps(out, indent=1))
 
 

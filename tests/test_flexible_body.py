@@ -40,7 +40,10 @@ def body(p):
 # The reduced-against-full checks test the reduction (interfaces, Craig-Bampton basis, virtual nodes), not
 # the mesh: they run on a coarser mesh of the same structure (35 000 coordinates, as the default had before
 # the mesh study), whose full model factorises in a few seconds. Mesh convergence: bench/flexible_mesh_study.py.
-COARSE = {"mesh.element_size_m": 0.08}
+# They keep the reduction of the earlier default (12 modes exactly, rear wheels on 6-master interfaces), whose
+# clamped and static cases need the rear axle held in rotation too.
+COARSE = {"mesh.element_size_m": 0.08, "reduction.modes_count": 12, "reduction.modes_tolerance_ratio": 0.0,
+          "reduction.rear_wheels": "joined"}
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +83,8 @@ def _edited(tmp_path, old, new):
     ("youngs_modulus_Pa = { value = 1.1e11", "youngs_modulus_Pa = { value = -1.1e11",
      r"cast_iron\.youngs_modulus_Pa: must be > 0"),
     ("poisson_ratio = { value = 0.26", "poisson_ratio = { value = 0.5", r"cast_iron\.poisson_ratio: must be < 0\.5"),
-    ("modes_count = { value = 12", "modes_count = { value = 12.5", r"reduction\.modes_count: expected a whole number"),
+    ("modes_count = { value = 24", "modes_count = { value = 24.5", r"reduction\.modes_count: expected a whole number"),
+    ("rear_wheels = { value = \"lumped\"", "rear_wheels = { value = \"welded\"", r"reduction\.rear_wheels: 'welded'"),
     ("front_pivots = { value = \"RBE2\"", "front_pivots = { value = \"RBE9\"", r"reduction\.front_pivots: 'RBE9'"),
     ("[mesh]", "[mesh]\nsize_m = { value = 1.0, source = \"x\" }", r"mesh\.size_m: unknown key"),
 ])

@@ -50,10 +50,13 @@ def test_set_body_flexible_is_a_short_form_and_bad_values_are_named():
 
 
 def test_property_file_overrides_reach_the_flexible_body(p_rigid):
-    p = models.load_params("tractor", overrides={"body": "flexible", "body.flexible.reduction.modes_count": "4"})
+    p = models.load_params("tractor", overrides={"body": "flexible", "body.flexible.reduction.modes_count": "4",
+                                                 "body.flexible.reduction.modes_tolerance_ratio": "0"})
     m = T.Tractor(p).build()
     flex = m.flexible["tractor body"]
-    assert flex.body.n_coordinates == 30 + 4          # 30 interface (static) modes + 4 fixed-interface modes
+    # 21 interface (static) modes (4 bushings, the Panhard rod end and the 2 rear wheels with 3 masters each;
+    # the front axle support is the reference) + 4 fixed-interface modes
+    assert flex.body.n_coordinates == 21 + 4
     from mbs.models.tractor import flexible_body as FB
     assert FB.for_tractor(p) is flex.body              # what the report describes is what the model runs
     assert flex.body.info["nonstructural"]["items"]["tanks"]["centre_m"][1] == pytest.approx(0.0, abs=1e-9)

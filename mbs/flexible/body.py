@@ -184,6 +184,12 @@ class ReducedBody:
         return np.diag(2.0 * self.damping_ratio * w)
 
 
+def FFRFTermsCopy(t, **changes):
+    """A copy of FFRF terms with some fields replaced (the cached structure's terms stay as they are)."""
+    from mbs.flexible.ffrf import FFRFTerms
+    return FFRFTerms(**{**t.__dict__, **changes})
+
+
 class FlexibleBody:
     """A :class:`ReducedBody` in an Exudyn system: ``ObjectFFRFreducedOrder`` under gravity.
 
@@ -193,7 +199,8 @@ class FlexibleBody:
     """
 
     def __init__(self, mbs, body: ReducedBody, gravity=(0.0, 0.0, -G), name: str | None = None,
-                 show: bool = True, color=(0.6, 0.6, 0.65, 1.0)):
+                 show: bool = True, color=(0.6, 0.6, 0.65, 1.0), lumped: dict | None = None,
+                 carried: list | None = None):
         import exudyn as exu
         from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, NodeGenericODE2,
                                           NodeRigidBodyEP, ObjectFFRFreducedOrder, VObjectFFRFreducedOrder)
@@ -202,7 +209,9 @@ class FlexibleBody:
         self.mbs, self.body = mbs, body
         self.name = name or body.name
         self.gravity = tuple(float(g) for g in gravity)
-        cms = body.cms()
+        self.lumped = dict(lumped or {})
+        self._carried = [(str(a), np.asarray(x, float)) for a, x in (carried or [])]
+        cms, self.frequencies_Hz = self._terms()
         n = body.n_coordinates
         self.node_rigid = mbs.AddNode(NodeRigidBodyEP(name=f"{self.name} frame",
                                                       referenceCoordinates=list(body.origin) + list(eulerParameters0)))
@@ -215,7 +224,8 @@ class FlexibleBody:
             mc.SetWithDenseMatrix(np.asarray(A), useDenseMatrix=False)
             return mc
 
-        damping = container(body.modal_damping_matrix()) if body.damping_ratio > 0 else []
+        damping = (container(np.diag(4 * np.pi * body.damping_ratio * self.frequencies_Hz))
+                   if body.damping_ratio > 0 else [])
         self.object = mbs.AddObject(ObjectFFRFreducedOrder(
             name=self.name, nodeNumbers=[self.node_rigid, self.node_modal],
             massMatrixReduced=container(cms.massMatrixReduced),
@@ -234,15 +244,62 @@ class FlexibleBody:
         self._markers: dict = {}
         self.frame_body = None
 
+    def _terms(self):
+        """The FFRF matrices of the structure with the ``lumped`` rigid parts (attachment name -> (mass,
+        3 x 3 inertia about the attachment point)): each part's mass moves with the attachment's centre node
+        (its interface's motion), its own rotational inertia turns with the floating frame (the elastic
+        rotation of the interface left out). The basis is orthogonalised again with the parts' mass, so
+        the reduced mass matrix stays the identity and modal damping acts on the modes of the loaded
+        structure. Returns (terms, eigenfrequencies in Hz with the reference interface held)."""
+        import scipy.linalg as sla
+        from mbs.flexible.ffrf import change_basis, combined, lumped_terms
+
+        body = self.body
+        cms = body.cms()
+        vpos, vrows = body.virtual()
+        n_real = len(body.nodes)
+        if self._carried:       # more virtual nodes: the attachment centre's rows at another reference point
+            rows = [vrows[3 * (body.attachment(a).centre_node - n_real):][:3] for a, _ in self._carried]
+            cms = FFRFTermsCopy(cms, modeBasis=np.vstack([cms.modeBasis, *rows]),
+                                xRef=np.concatenate([cms.xRef, *[x - body.origin for _, x in self._carried]]))
+        if not self.lumped:
+            return cms, body.frequencies_Hz
+        idx = [body.attachment(a).centre_node - n_real for a in self.lumped]
+        masses = [float(m) for m, _ in self.lumped.values()]
+        pts = vpos[idx] - body.origin
+        rows = np.vstack([vrows[3 * i:3 * i + 3] for i in idx])
+        own = sum(np.asarray(J, float) for _, J in self.lumped.values())
+        cms = combined(cms, lumped_terms(pts, masses, rows), own)
+        Kr, Mr = cms.stiffnessMatrixReduced, cms.massMatrixReduced
+        w2, V = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+        cms = change_basis(cms, V)
+        cms.massMatrixReduced, cms.stiffnessMatrixReduced = np.eye(len(w2)), np.diag(w2)  # to round-off
+        return cms, np.sqrt(np.abs(w2)) / (2 * np.pi)
+
     # --- properties ---------------------------------------------------------------------------------
     @property
     def mass_kg(self) -> float:
-        return self.body.mass_kg
+        """Mass of the structure and the lumped parts."""
+        return self.body.mass_kg + sum(float(m) for m, _ in self.lumped.values())
 
     @property
     def com(self) -> np.ndarray:
-        """Centre of mass in the reference configuration (global)."""
-        return self.body.com
+        """Centre of mass in the reference configuration (global), lumped parts included."""
+        m0 = self.body.mass_kg
+        s = m0 * self.body.com + sum(float(m) * self.body.attachment(a).point for a, (m, _) in self.lumped.items())
+        return s / self.mass_kg
+
+    def inertia_kg_m2(self) -> np.ndarray:
+        """3 x 3 inertia tensor about :attr:`com` of the structure and the lumped parts."""
+        c = self.com
+        J = self.body.inertia_kg_m2()
+        parts = [(self.body.mass_kg, self.body.com, 0.0)] + [
+            (float(m), self.body.attachment(a).point, np.asarray(Jp, float)) for a, (m, Jp) in self.lumped.items()]
+        J = J + sum(Jp for _, _, Jp in parts[1:]) if self.lumped else J
+        for m, x, _ in parts:
+            d = np.asarray(x) - c
+            J = J + m * (d @ d * np.eye(3) - np.outer(d, d))
+        return J
 
     @property
     def attachments(self) -> dict:
@@ -283,11 +340,40 @@ class FlexibleBody:
                     meshNodeNumbers=list(a.frame_nodes), weightingFactors=[0.25] * 4))
         return self._markers[key]
 
+    def frame_marker_at(self, global_position) -> int:
+        """``MarkerBodyRigid`` at a global point of the light body locked to the floating frame: position and
+        rotation of the frame (no elastic motion)."""
+        from exudyn.itemInterface import MarkerBodyRigid
+        key = ("frame", tuple(np.round(np.asarray(global_position, float), 9)))
+        if key not in self._markers:
+            self._markers[key] = self.mbs.AddMarker(MarkerBodyRigid(
+                name=f"{self.name}: frame at {list(key[1])}", bodyNumber=self.frame_rigid_body(),
+                localPosition=list(np.asarray(global_position, float) - self.body.origin)))
+        return self._markers[key]
+
     def marker_at(self, global_position, tolerance_m: float = 1e-3) -> int:
+        """Position marker at an attachment, or at a ``carried`` point (the translation of its attachment's
+        centre, the rotation of the floating frame), found by the global reference position."""
+        pos = np.asarray(global_position, float)
+        n0 = len(self.body.nodes) + len(self.body.virtual()[0])
+        for i, (a, x) in enumerate(self._carried):
+            if np.linalg.norm(x - pos) <= tolerance_m:
+                key = ("carried", i)
+                if key not in self._markers:
+                    from exudyn.itemInterface import MarkerSuperElementPosition
+                    self._markers[key] = self.mbs.AddMarker(MarkerSuperElementPosition(
+                        name=f"{self.name}: {list(x)} carried by {a}", bodyNumber=self.object,
+                        meshNodeNumbers=[n0 + i], weightingFactors=[1.0]))
+                return self._markers[key]
         return self.marker(self.attachment_at(global_position, tolerance_m))
 
     def rigid_marker_at(self, global_position, tolerance_m: float = 1e-3) -> int:
         return self.rigid_marker(self.attachment_at(global_position, tolerance_m))
+
+    def has_rotation_at(self, global_position, tolerance_m: float = 1e-3) -> bool:
+        """True if the attachment at a global point is on an interface with rotations (a rigid marker fits)."""
+        a = self.body.attachment(self.attachment_at(global_position, tolerance_m))
+        return self.body.interface(a.interface).has_rotation
 
     def frame_rigid_body(self) -> int:
         """A light rigid body (``FRAME_BODY_MASS_KG``) locked to the floating frame's node: it moves exactly

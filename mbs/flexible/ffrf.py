@@ -78,3 +78,40 @@ def ffrf_terms(nodes_local: np.ndarray, K, M, basis: np.ndarray, trigs=None, rou
         mPsiTildePsi=PsiT.T @ MPsi, mPsiTildePsiTilde=PsiT.T @ MPsiT, mPhitTPsi=MPhit.T @ Psi,
         mPhitTPsiTilde=MPhit.T @ PsiT, mXRefTildePsi=xt.T @ MPsi, mXRefTildePsiTilde=xt.T @ MPsiT,
         trigList=np.zeros((0, 3), int) if trigs is None else np.asarray(trigs, int))
+
+
+def lumped_terms(points_local: np.ndarray, masses, rows: np.ndarray) -> FFRFTerms:
+    """The FFRF matrices of point masses ``masses`` at ``points_local`` (k x 3, body frame) whose motion is
+    given by the mode-basis ``rows`` (3k x m): the same quantities as :func:`ffrf_terms` for a mesh of only
+    these points (all of them are linear in the mass matrix, so they add to the structure's)."""
+    pts = np.asarray(points_local, float).reshape(-1, 3)
+    M = sp.diags(np.repeat(np.asarray(masses, float), 3))
+    return ffrf_terms(pts, sp.csr_matrix(M.shape), M, rows)
+
+
+def combined(a: FFRFTerms, b: FFRFTerms, extra_inertia=None) -> FFRFTerms:
+    """The terms of two mass distributions on the same mode basis (``a`` keeps its mode basis, reference
+    positions and mesh); ``extra_inertia`` (3 x 3 about the frame origin) adds rotational inertia that
+    turns with the frame (the own inertia of lumped rigid parts)."""
+    total = a.totalMass + b.totalMass
+    add = ("massMatrixReduced", "stiffnessMatrixReduced", "inertiaLocal", "mPsiTildePsi", "mPsiTildePsiTilde",
+           "mPhitTPsi", "mPhitTPsiTilde", "mXRefTildePsi", "mXRefTildePsiTilde")
+    out = FFRFTerms(**{**a.__dict__, **{k: getattr(a, k) + getattr(b, k) for k in add}})
+    out.totalMass = total
+    out.chiU = (a.totalMass * a.chiU + b.totalMass * b.chiU) / total
+    if extra_inertia is not None:
+        out.inertiaLocal = out.inertiaLocal + np.asarray(extra_inertia, float)
+    return out
+
+
+def change_basis(t: FFRFTerms, V: np.ndarray) -> FFRFTerms:
+    """The terms for the mode basis Psi V (same span for a square invertible V): every term is linear in the
+    basis columns, and the node-wise skew matrices of Psi V are those of Psi times kron(V, I3)."""
+    W = np.kron(V, np.eye(3))
+    return FFRFTerms(
+        modeBasis=t.modeBasis @ V, xRef=t.xRef, massMatrixReduced=V.T @ t.massMatrixReduced @ V,
+        stiffnessMatrixReduced=V.T @ t.stiffnessMatrixReduced @ V, totalMass=t.totalMass,
+        inertiaLocal=t.inertiaLocal, chiU=t.chiU, mPsiTildePsi=W.T @ t.mPsiTildePsi @ V,
+        mPsiTildePsiTilde=W.T @ t.mPsiTildePsiTilde @ W, mPhitTPsi=t.mPhitTPsi @ V,
+        mPhitTPsiTilde=t.mPhitTPsiTilde @ W, mXRefTildePsi=t.mXRefTildePsi @ V,
+        mXRefTildePsiTilde=t.mXRefTildePsiTilde @ W, trigList=t.trigList)

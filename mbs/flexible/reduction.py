@@ -247,12 +247,59 @@ class Reduction:
     n_modes: int
     reference: str
     timings_s: dict = field(default_factory=dict)
+    convergence: dict = field(default_factory=dict)    # the mode-count selection, if one was asked for
+
+
+def free_free_Hz(K, M, nodes_xyz, centre, basis: np.ndarray) -> np.ndarray:
+    """Free-free eigenfrequencies (Hz, the 6 rigid-body zeros left out) of the Ritz basis: the rigid-body
+    modes about ``centre`` and ``basis`` (n x m)."""
+    B = np.hstack([rigid_body_modes(nodes_xyz, centre), basis])
+    Kr, Mr = B.T @ (K @ B), B.T @ (M @ B)
+    w2 = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T), eigvals_only=True)
+    return np.sqrt(np.abs(w2[6:])) / (2 * np.pi)
+
+
+def converged_mode_count(K, M, nodes_xyz, static: np.ndarray, modes: np.ndarray, tolerance: float,
+                         max_frequency_Hz: float) -> dict:
+    """The fewest fixed-interface modes (of the ``modes`` columns, lowest first) with which every free-free
+    eigenfrequency below ``max_frequency_Hz`` is within ``tolerance`` (relative) of the same frequency with
+    all of them (Craig-Bampton frequencies fall towards the full model's as modes are added, so the largest
+    basis is the reference). Returns {'modes_count', 'pool', 'tolerance', 'max_frequency_Hz', 'reference_Hz',
+    'error'} (error: the largest relative frequency difference below ``max_frequency_Hz`` per mode count)."""
+    m = np.asarray(M.sum(axis=1)).ravel()[0::3]
+    centre = (m[:, None] * nodes_xyz).sum(axis=0) / m.sum()
+    pool = modes.shape[1]
+    # one projection of the largest basis; each smaller one is a leading block of it
+    B = np.hstack([rigid_body_modes(nodes_xyz, centre), static, modes])
+    Kr, Mr = B.T @ (K @ B), B.T @ (M @ B)
+    Kr, Mr = 0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T)
+
+    def f_Hz(n):
+        k = 6 + static.shape[1] + n
+        w2 = sla.eigh(Kr[:k, :k], Mr[:k, :k], eigvals_only=True)
+        return np.sqrt(np.abs(w2[6:])) / (2 * np.pi)
+
+    ref = f_Hz(pool)
+    below = ref[ref < max_frequency_Hz]
+    errors = []
+    for n in range(pool + 1):
+        f = f_Hz(n)[:len(below)]
+        if len(f) < len(below):                 # fewer coordinates than frequencies in range: not converged
+            errors.append(np.inf)
+            continue
+        errors.append(float(np.max(np.abs(f / below - 1))) if len(below) else 0.0)
+    chosen = next(n for n in range(pool + 1) if errors[n] <= tolerance)
+    return {"modes_count": chosen, "pool": pool, "tolerance": tolerance, "max_frequency_Hz": max_frequency_Hz,
+            "reference_Hz": [float(x) for x in below], "error": errors}
 
 
 def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str,
-                  orthogonalise: bool = True) -> Reduction:
+                  orthogonalise: bool = True, tolerance: float = 0.0,
+                  max_frequency_Hz: float = np.inf) -> Reduction:
     """Hurty-Craig-Bampton basis (see the module text): static modes of every interface except
-    ``reference``, plus ``n_modes`` fixed-interface modes."""
+    ``reference``, plus ``n_modes`` fixed-interface modes; or, with ``tolerance`` > 0, as few of the lowest
+    ``n_modes`` as :func:`converged_mode_count` finds enough for the free-free frequencies below
+    ``max_frequency_Hz``."""
     t0 = time.perf_counter()
     names = [f.name for f in interfaces]
     if reference not in names:
@@ -286,6 +333,11 @@ def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, re
         order = np.argsort(lam)
         lam, modes = lam[order], Qi @ vec[:, order]
     t3 = time.perf_counter()
+    convergence = {}
+    if tolerance > 0 and n_modes > 0:
+        convergence = converged_mode_count(K, M, nodes_xyz, static, modes, tolerance, max_frequency_Hz)
+        n_modes = convergence["modes_count"]
+        lam, modes = lam[:n_modes], modes[:, :n_modes]
     basis = np.hstack([static, modes])
     Kr = basis.T @ (K @ basis)
     Mr = basis.T @ (M @ basis)
@@ -297,7 +349,7 @@ def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, re
                      fixed_interface_Hz=np.sqrt(np.abs(lam)) / (2 * np.pi), n_static=len(b),
                      n_modes=n_modes, reference=reference,
                      timings_s={"factorise": t1 - t0, "static_modes": t2 - t1, "eigenmodes": t3 - t2,
-                                "orthogonalise": t4 - t3})
+                                "orthogonalise": t4 - t3}, convergence=convergence)
 
 
 TETRAHEDRON = np.array([[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])

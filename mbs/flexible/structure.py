@@ -122,11 +122,15 @@ def assemble_structure(sm, boxes, smeared: dict, node_sets: dict, masses: dict):
 
 def reduce_structure(name: str, p, prefix: str, fp, sm, boxes, K, M, interfaces, attachments, reference: str,
                      details: dict, t_start: float, t_mesh: float, t_assembly: float) -> ReducedBody:
-    """Craig-Bampton reduction with ``fp['reduction.modes_count']`` modes, the FFRF matrices, and ``info``
+    """Craig-Bampton reduction with ``fp['reduction.modes_count']`` modes (or, with
+    ``reduction.modes_tolerance_ratio`` > 0, as few of them as make the free-free frequencies below
+    ``reduction.modes_max_frequency_Hz`` converge to that tolerance), the FFRF matrices, and ``info``
     (non-structural masses, mesh size, part masses, timings, and the rigid body ``prefix`` of ``p`` it
     stands for)."""
     try:
-        red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), reference)
+        red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), reference,
+                            tolerance=fp["reduction.modes_tolerance_ratio"],
+                            max_frequency_Hz=fp["reduction.modes_max_frequency_Hz"])
     except InputError as exc:                                # e.g. two interfaces sharing nodes
         raise InputError(f"{fp.path}: reduction.*: {exc}") from None
     t3 = time.perf_counter()

@@ -41,9 +41,20 @@ def settings(path=STUDY_FILE) -> dict:
 
 
 def default_modes_count(base: dict | None = None) -> int:
-    """The flexible body file's ``reduction.modes_count`` (with the ``--set body.flexible.*`` overrides)."""
+    """The fixed-interface mode count of the default flexible body (with the ``--set body.flexible.*``
+    overrides): the file's ``reduction.modes_count``, or with ``reduction.modes_tolerance_ratio`` > 0 the
+    count its convergence criterion keeps (the structure is built for that, once: it is cached)."""
     from mbs.models.tractor import flexible_body as FB
-    return int(FB.params_for(runs.params("tractor", base or {}))["reduction.modes_count"])
+    p = runs.params("tractor", base or {})
+    fp = FB.params_for(p)
+    if fp["reduction.modes_tolerance_ratio"] > 0:
+        return int(FB.build(p, fp).reduction.n_modes)
+    return int(fp["reduction.modes_count"])
+
+
+def fixed_modes(n: int) -> dict:
+    """Overrides for exactly ``n`` fixed-interface modes (the convergence criterion off)."""
+    return {"body.flexible.reduction.modes_count": n, "body.flexible.reduction.modes_tolerance_ratio": 0.0}
 
 
 def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> list[dict]:
@@ -71,10 +82,9 @@ def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> lis
             dict(bump, id=f"bump-flexible-tanks-{s['asymmetry.tanks_side']}", overrides=dict(flex, **tanks)),
             dict(bump, id=f"bump-rigid-twin-tanks-{s['asymmetry.tanks_side']}", overrides=dict(twin, **tanks))]
     counts = [n for n in s["convergence.modes_counts"] if n != default_modes_count(base)]   # that one is 'flexible'
-    out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **{"body.flexible.reduction.modes_count": n}))
-            for n in counts]
+    out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **fixed_modes(n))) for n in counts]
     out += [{"id": f"modal-flexible-modes-{n}", "kind": "modal", "f_max_Hz": fmax,
-             "overrides": dict(flex, **{"body.flexible.reduction.modes_count": n})} for n in counts]
+             "overrides": dict(flex, **fixed_modes(n))} for n in counts]
     # against the measured file: the calibrated model as it is validated, with the body switched (the cabin
     # stays the calibrated rigid one), and the body's rigid twin to tell inertia from elasticity
     out += [{"id": f"validation-{name}", "kind": "validation", "case": s["validation.case"], "overrides": ov}

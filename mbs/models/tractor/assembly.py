@@ -37,10 +37,11 @@ class Assembly:
         self.bodies[name] = (b, com)
         return b
 
-    def flexible_body(self, name, reduced):
-        """A Craig-Bampton reduced FE body (:class:`mbs.flexible.ReducedBody`) under gravity."""
+    def flexible_body(self, name, reduced, lumped=None, carried=None):
+        """A Craig-Bampton reduced FE body (:class:`mbs.flexible.ReducedBody`) under gravity, with rigid parts
+        ``lumped`` on its attachments and ``carried`` points (:class:`mbs.flexible.FlexibleBody`)."""
         from mbs.flexible import FlexibleBody
-        flex = FlexibleBody(self.mbs, reduced, name=name)
+        flex = FlexibleBody(self.mbs, reduced, name=name, lumped=lumped, carried=carried)
         self.flexible[name] = flex
         self.bodies[name] = (flex.object, flex.com)
         return flex
@@ -56,6 +57,13 @@ class Assembly:
             return self.flexible[body_name].marker_at(global_position)
         b, com = self.bodies[body_name]
         return self.mbs.AddMarker(MarkerBodyPosition(bodyNumber=b, localPosition=list(np.asarray(global_position) - com)))
+
+    def frame_marker(self, body_name: str, global_position):
+        """Rigid marker that turns with a flexible body's floating frame (its rigid-body rotation only; a
+        rigid body's own rigid marker otherwise): for torsion springs whose elastic twist does not matter."""
+        if body_name in self.flexible:
+            return self.flexible[body_name].frame_marker_at(global_position)
+        return self.rigid_marker(body_name, global_position)
 
     def rigid_marker(self, body_name: str, global_position):
         if body_name == "ground":

@@ -82,6 +82,16 @@ def build(asm, p):
     for end, other, y in (("body", "tractor body", -half), ("cabin", "cabin", half)):
         pos = [x, y, z]
         # translations of the bushing, and torsion about the rod's own axis (y) so that it cannot spin
+        if other in asm.flexible and not asm.flexible[other].has_rotation_at(pos):
+            # a position interface on the flexible body: translations there, the torsion (which only keeps
+            # the rod from spinning) against the floating frame; a rigid marker would cost 4 virtual nodes
+            # and 3 static modes
+            fe.bushing(mbs, el, f"Panhard rod bushing {end}", [asm.marker(other, pos), asm.marker("Panhard rod", pos)],
+                       [kb, kb, kb], [db, db, db])
+            fe.rigid_bushing(mbs, el, f"Panhard rod bushing {end} torsion", [asm.frame_marker(other, pos),
+                                                                            asm.rigid_marker("Panhard rod", pos)],
+                             [0.0, 0.0, 0.0, 0.0, kt, 0.0], [0.0, 0.0, 0.0, 0.0, db / kb * kt, 0.0])
+            continue
         fe.rigid_bushing(mbs, el, f"Panhard rod bushing {end}", [asm.rigid_marker(other, pos),
                                                                  asm.rigid_marker("Panhard rod", pos)],
                          [kb, kb, kb, 0.0, kt, 0.0], [db, db, db, 0.0, db / kb * kt, 0.0])   # same time constant in torsion

@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from exudyn.itemInterface import MarkerBodyRigid, ObjectJointGeneric
 
 from mbs.bodies import cylinder_part, part, tensor_part
@@ -24,7 +25,17 @@ def build(asm, p):
         asm.points[f"rear wheel {side}"] = c
     if p["body.structure"] == "flexible":
         from mbs.models.tractor import flexible_body
-        flex = asm.flexible_body("tractor body", flexible_body.for_tractor(p))
+        reduced = flexible_body.for_tractor(p)
+        if not reduced.interface("rear wheel left").has_rotation:    # lumped (flexible_body.rear_wheels_lumped)
+            lumped = {f"rear wheel {side}": (rim_mass_kg(p, "rear"),
+                                             np.asarray(cylinder_part(rim_mass_kg(p, "rear"), r, w, c).InertiaCOM()))
+                      for side, c in wheels.items()}
+            # the tyres' horizontal contact springs act at the contact point below each wheel centre: a
+            # point carried by the wheel centre, turning with the frame, as the lumped wheel does
+            carried = [(f"rear wheel {side}", np.asarray(c) - [0.0, 0.0, r]) for side, c in wheels.items()]
+            asm.flexible_body("tractor body", reduced, lumped=lumped, carried=carried)
+            return
+        flex = asm.flexible_body("tractor body", reduced)
         for side, c in wheels.items():
             name = f"rear wheel {side}"
             wheel = asm.body(name, [cylinder_part(rim_mass_kg(p, "rear"), r, w, c)])

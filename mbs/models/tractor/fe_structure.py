@@ -7,7 +7,7 @@ A structure is a subclass of :class:`FEStructure` that says only what is its own
   come from here;
 - ``attachment_points(p)``: where the tractor's templates attach to it (the rigid templates' formulas);
 - ``parts(p, fp)``: its boxes;
-- ``interface_of(name, fp)``: interface, coupling and masters of each attachment, and ``reference(fp)``;
+- ``interface_of(name, fp, p)``: interface, coupling and masters of each attachment, and ``reference(fp)``;
 - ``SMEARED`` and ``lumped_node_sets(sm, boxes, fp)``: where its non-structural masses sit;
 - the rigid body it stands for (``RIGID``: 'body' or 'cabin', whose mass and centre of mass it matches).
 
@@ -38,6 +38,7 @@ COMMON_SCHEMA = {
     "mesh.element": P.choice(*ELEMENTS), "mesh.element_size_m": _POS, "mesh.min_spacing_m": _POS,
     "mesh.wall_layers_count": _POS, "mesh.grid": P.choice("symmetric", "parts"),
     "reduction.modes_count": _POS, "reduction.interface_radius_m": _POS, "reduction.damping_ratio": _NN,
+    "reduction.modes_tolerance_ratio": _NN, "reduction.modes_max_frequency_Hz": _POS,
 }
 MATERIAL_KEYS = ("youngs_modulus_Pa", "poisson_ratio", "density_kg_m3")
 
@@ -70,8 +71,9 @@ class FEStructure:
     def parts(self, p, fp) -> list[Box]:
         raise NotImplementedError
 
-    def interface_of(self, name: str, fp) -> tuple[str, str, int]:
-        """(interface name, coupling 'RBE2' or 'RBE3', number of masters 3 or 6) of an attachment."""
+    def interface_of(self, name: str, fp, p=None) -> tuple[str, str, int]:
+        """(interface name, coupling 'RBE2' or 'RBE3', number of masters 3 or 6) of an attachment (``p``:
+        the tractor parameters, for a choice that depends on what attaches there)."""
         raise NotImplementedError
 
     def reference(self, fp) -> str:
@@ -178,7 +180,7 @@ class FEStructure:
         t1 = time.perf_counter()
         K, M = ST.assemble_structure(sm, boxes, self.SMEARED, node_sets, masses)
         t2 = time.perf_counter()
-        kinds = {name: self.interface_of(name, fp) for name in pts}
+        kinds = {name: self.interface_of(name, fp, p) for name in pts}
         attachments, members = {}, {}
         for name, point in pts.items():
             key, least = self.radius(name, fp)

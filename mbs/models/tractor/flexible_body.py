@@ -70,6 +70,8 @@ class TractorBody(FEStructure):
         "panhard_lug.half_section_m": _POS, "panhard_lug.top_margin_m": _POS,
         "nonstructural.tanks_side": P.choice("centre", "right", "left"),
         "reduction.front_pivots": P.choice("RBE2", "RBE3"),
+        "reduction.rear_wheels": P.choice("lumped", "joined"),
+        "reduction.panhard_rod_end": P.choice("position", "rigid"),
     }
     TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m", "rear_wheel.track_m",
                     "cabin.mount_y_m", "cabin.mount_z_m", "cabin.front_mount_x_m", "cabin.rear_mount_x_m",
@@ -105,15 +107,18 @@ class TractorBody(FEStructure):
         pts["rear wheel right"] = [0.0, -half, r]
         return {k: np.array(v, float) for k, v in pts.items()}
 
-    def interface_of(self, name: str, fp) -> tuple[str, str, int]:
+    def interface_of(self, name: str, fp, p=None) -> tuple[str, str, int]:
         """(interface name, coupling, number of masters) of an attachment.
 
         - the five front axle pivots: one RBE2 patch 'front axle support' (the support is a stiff casting; one
           interface instead of five), or with ``reduction.front_pivots = RBE3`` one RBE3 interface each;
           the floating frame follows this interface (the pendulum pivot's, for RBE3);
-        - rear wheels (rigid wheel bodies fixed to them) and the Panhard rod end (rigid bushing with torsion):
-          RBE3 with rotations (6 masters);
+        - rear wheels: RBE3, 3 masters where their mass is lumped on the body (:meth:`rear_wheels_lumped`),
+          else 6 (rigid wheel bodies fixed to them);
+        - Panhard rod end: RBE3, 3 masters with ``reduction.panhard_rod_end = position`` (the bushing's
+          translations there, its torsion on the floating frame), 6 with ``rigid``;
         - cab bushings and lower ends of the rear spring-dampers (translational forces): RBE3, 3 masters.
+        Every rotation master adds a static mode, and a rigid marker costs 4 virtual nodes against 1.
         """
         if name in FRONT_PIVOTS:
             if fp["reduction.front_pivots"] == "RBE2":
@@ -121,7 +126,18 @@ class TractorBody(FEStructure):
             return name, "RBE3", 6
         if name in BUSHINGS:
             return name, "RBE3", BUSHING_MASTERS
+        if name.startswith("rear wheel"):
+            return name, "RBE3", 3 if p is not None and self.rear_wheels_lumped(p, fp) else 6
+        if name == "Panhard rod body":
+            return name, "RBE3", 3 if fp["reduction.panhard_rod_end"] == "position" else 6
         return name, "RBE3", 6
+
+    @staticmethod
+    def rear_wheels_lumped(p, fp) -> bool:
+        """True if the rear wheels' mass and inertia are lumped on the body (``reduction.rear_wheels =
+        lumped``) and the rear tyre attaches to a position marker (the enveloped and point-follower tyres;
+        the ring tyres need the wheel's rotation, so their wheels stay rigid bodies joined to the body)."""
+        return fp["reduction.rear_wheels"] == "lumped" and p["tyre.model"] in ("enveloped", "point-follower")
 
     def reference(self, fp) -> str:
         return REFERENCE if fp["reduction.front_pivots"] == "RBE2" else "front axle pendulum"

@@ -94,7 +94,7 @@ class Cabin(FEStructure):
         pts[SENSOR] = [p["cabin.floor_sensor_x_m"], 0.0, p["cabin.floor_z_m"]]
         return {k: np.array(v, float) for k, v in pts.items()}
 
-    def interface_of(self, name: str, fp=None) -> tuple[str, str, int]:
+    def interface_of(self, name: str, fp=None, p=None) -> tuple[str, str, int]:
         """Each attachment is its own interface: the seat base an RBE2 patch (the reference), the Panhard
         rod end RBE3 with rotations, the mounts and the floor sensor RBE3 with translations."""
         if name == REFERENCE:
