@@ -127,6 +127,7 @@ LEVERS = {
     "Panhard end on a position marker": {**OLD, "body.flexible.reduction.panhard_rod_end": "position"},
     "new defaults": {},
     "new defaults, Newton relTol 1e-4": {"solver.newton_relative_tolerance_ratio": 1e-4},
+    "new defaults, rear wheels lumped-point": {"body.flexible.reduction.rear_wheels": "lumped-point"},
     "reference: old, 16 modes": {**OLD, "body.flexible.reduction.modes_count": 16},
 }
 REFERENCE = "reference: old, 16 modes"
@@ -165,7 +166,7 @@ def tractor(overrides: dict | None, duration: float, time_step_s: float | None =
            "time_step_s": p["solver.time_step_s"], "build_s": round(t_build, 2), "wall_s": round(wall, 2),
            "cpu_s": round(cpu, 2), "real_time_factor": round(duration / wall, 2),
            "real_time_factor_cpu": round(duration / cpu, 2), "load_1min": round(os.getloadavg()[0], 1),
-           **{f"{k[:-6]}_peak_m_s2": round(float(np.abs(ch[k]).max()), 5) for k in PEAKS}, **_rms(ch)}
+           **{f"{k[:-5]}_peak_m_s2": round(float(np.abs(ch[k]).max()), 5) for k in PEAKS}, **_rms(ch)}
     if flex is not None:
         red = flex.body.reduction
         out.update({"modes": red.n_modes, "static_modes": red.n_static})
@@ -191,8 +192,8 @@ def levers(duration: float, repeat: int, time_step_s: float | None = None) -> di
         row["speedup_vs_old_wall"] = round(float(np.median([r["old"]["wall_s"] / r[name]["wall_s"] for r in rounds])), 2)
         row["speedup_vs_old_cpu"] = round(float(np.median([r["old"]["cpu_s"] / r[name]["cpu_s"] for r in rounds])), 2)
         for k in PEAKS:
-            key = f"{k[:-6]}_peak_m_s2"
-            row[f"{k[:-6]}_peak_vs_reference_pct"] = round(100 * (row[key] / ref[key] - 1), 3)
+            key = f"{k[:-5]}_peak_m_s2"
+            row[f"{k[:-5]}_peak_vs_reference_pct"] = round(100 * (row[key] / ref[key] - 1), 3)
         out[name] = row
     return out
 

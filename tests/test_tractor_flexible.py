@@ -54,9 +54,9 @@ def test_property_file_overrides_reach_the_flexible_body(p_rigid):
                                                  "body.flexible.reduction.modes_tolerance_ratio": "0"})
     m = T.Tractor(p).build()
     flex = m.flexible["tractor body"]
-    # 21 interface (static) modes (4 bushings, the Panhard rod end and the 2 rear wheels with 3 masters each;
-    # the front axle support is the reference) + 4 fixed-interface modes
-    assert flex.body.n_coordinates == 21 + 4
+    # 27 interface (static) modes (4 bushings and the Panhard rod end with 3 masters each, the 2 rear wheels
+    # with 6; the front axle support is the reference) + 4 fixed-interface modes
+    assert flex.body.n_coordinates == 27 + 4
     from mbs.models.tractor import flexible_body as FB
     assert FB.for_tractor(p) is flex.body              # what the report describes is what the model runs
     assert flex.body.info["nonstructural"]["items"]["tanks"]["centre_m"][1] == pytest.approx(0.0, abs=1e-9)
@@ -176,3 +176,26 @@ def test_cli_switches_the_body(capsys):
     assert main(["static", "tractor", "--set", "body=flexible", "--json"]) == 0
     st = json.loads(capsys.readouterr().out)
     assert st["tyre_load_sum_N"] == pytest.approx(st["total_weight_N"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_lumped_rear_wheels_give_the_modes_of_the_joined_wheel_bodies():
+    """The rims lumped on their 6-master interfaces (reduction.rear_wheels = lumped, the default) against
+    rigid wheel bodies locked to the same interfaces by 6-axis joints (joined): the system modes with body
+    deformation (31-49 Hz: the wheels' wobble on the axle arms, body bending) agree to 0.1 %, the ride modes
+    below 30 Hz to 0.5 % (measured: 0.23 % at most, the body roll at 3.69 Hz; both stay below the rigid twin's,
+    as Rayleigh's theorem requires: which of the two linearisations is nearer the truth there is not known).
+    The point variant ('lumped-point', own inertia with the frame) loses the wobble: its first mode above 30 Hz
+    is more than 10 % off."""
+    base = dict(FLEX, **{"body.flexible.reduction.modes_count": 8, "body.flexible.reduction.modes_tolerance_ratio": 0})
+
+    def hz(rear):
+        r = runs.modal("tractor", dict(base, **{"body.flexible.reduction.rear_wheels": rear}), f_max_hz=60.0)
+        return np.array([m.frequency_hz for m in r.modes])
+
+    joined, lumped, point = hz("joined"), hz("lumped"), hz("lumped-point")
+    assert len(joined) == len(lumped) and np.sum(joined > 30.0) >= 4
+    high = joined > 30.0
+    assert np.allclose(lumped[high], joined[high], rtol=1e-3)
+    assert np.allclose(lumped[~high], joined[~high], rtol=5e-3)
+    assert abs(point[point > 30.0][0] / joined[high][0] - 1) > 0.1

@@ -144,7 +144,7 @@ def _body_blocks(system):
             flex = system.flexible[name]
             i0 = mbs.GetNodeODE2Index(flex.node_rigid)
             j0 = mbs.GetNodeODE2Index(flex.node_modal)
-            inertia = np.diag(np.asarray(flex.body.inertia_kg_m2(), float))
+            inertia = np.diag(np.asarray(flex.inertia_kg_m2(), float))      # lumped parts included
             out[name] = ("flexible", np.arange(i0, i0 + 7), flex.mass_kg, inertia,
                          np.arange(j0, j0 + flex.body.n_coordinates), flex.com - flex.body.origin)
             continue

@@ -184,6 +184,22 @@ class ReducedBody:
         return np.diag(2.0 * self.damping_ratio * w)
 
 
+def inertia_points(point, mass_kg: float, inertia_kg_m2):
+    """Seven point masses with total ``mass_kg``, centre ``point`` and inertia tensor ``inertia_kg_m2`` about
+    it: half the mass at the point, pairs on the principal axes at the same distance d from it (pair k of
+    mass mu_k adds 2 mu_k d^2 to the two other principal inertias). Returns (positions 7 x 3, masses)."""
+    w, E = np.linalg.eigh(0.5 * (np.asarray(inertia_kg_m2, float) + np.asarray(inertia_kg_m2, float).T))
+    A = 0.5 * (w.sum() - 2 * w)                       # second moments along each principal axis
+    if np.any(A < -1e-12 * max(w.max(), 1e-30)):
+        raise InputError(f"lumped part: inertia {list(w)} violates the triangle inequality")
+    A = np.maximum(A, 0.0)
+    d = np.sqrt(max(A.sum(), 1e-30) / (0.5 * mass_kg)) if mass_kg > 0 else 1.0
+    mu = A / (2 * d * d)
+    x = [np.asarray(point, float)] + [np.asarray(point, float) + s * d * E[:, k] for k in range(3) for s in (1, -1)]
+    m = [mass_kg - 2 * mu.sum()] + [mu[k] for k in range(3) for _ in (1, -1)]
+    return np.array(x), np.array(m)
+
+
 def FFRFTermsCopy(t, **changes):
     """A copy of FFRF terms with some fields replaced (the cached structure's terms stay as they are)."""
     from mbs.flexible.ffrf import FFRFTerms
@@ -246,35 +262,50 @@ class FlexibleBody:
 
     def _terms(self):
         """The FFRF matrices of the structure with the ``lumped`` rigid parts (attachment name -> (mass,
-        3 x 3 inertia about the attachment point)): each part's mass moves with the attachment's centre node
-        (its interface's motion), its own rotational inertia turns with the floating frame (the elastic
-        rotation of the interface left out). The basis is orthogonalised again with the parts' mass, so
-        the reduced mass matrix stays the identity and modal damping acts on the modes of the loaded
-        structure. Returns (terms, eigenfrequencies in Hz with the reference interface held)."""
+        3 x 3 inertia about the attachment point)) and the ``carried`` points. A part on an interface with
+        rotations is a mass distribution with its mass and inertia (:func:`inertia_points`) moving rigidly
+        with the interface, as a rigid body locked to it would; on a translational interface its mass moves
+        with the interface's centre and its own inertia turns with the floating frame (the interface's
+        elastic rotation left out). The basis is orthogonalised again with the parts' mass, so the reduced
+        mass matrix stays the identity and modal damping acts on the modes of the loaded structure.
+        Returns (terms, eigenfrequencies in Hz with the reference interface held)."""
         import scipy.linalg as sla
         from mbs.flexible.ffrf import change_basis, combined, lumped_terms
 
         body = self.body
         cms = body.cms()
-        vpos, vrows = body.virtual()
-        n_real = len(body.nodes)
-        if self._carried:       # more virtual nodes: the attachment centre's rows at another reference point
-            rows = [vrows[3 * (body.attachment(a).centre_node - n_real):][:3] for a, _ in self._carried]
+        if self._carried:       # more virtual nodes, carried rigidly by their attachment's interface
+            rows = [self._rows(a, [x]) for a, x in self._carried]
             cms = FFRFTermsCopy(cms, modeBasis=np.vstack([cms.modeBasis, *rows]),
                                 xRef=np.concatenate([cms.xRef, *[x - body.origin for _, x in self._carried]]))
         if not self.lumped:
             return cms, body.frequencies_Hz
-        idx = [body.attachment(a).centre_node - n_real for a in self.lumped]
-        masses = [float(m) for m, _ in self.lumped.values()]
-        pts = vpos[idx] - body.origin
-        rows = np.vstack([vrows[3 * i:3 * i + 3] for i in idx])
-        own = sum(np.asarray(J, float) for _, J in self.lumped.values())
-        cms = combined(cms, lumped_terms(pts, masses, rows), own)
+        pts, masses, rows, own = [], [], [], np.zeros((3, 3))
+        for a, (m, J) in self.lumped.items():
+            point = body.attachment(a).point
+            if body.interface(body.attachment(a).interface).has_rotation:
+                x, mi = inertia_points(point, float(m), J)
+            else:
+                x, mi = point[None, :], np.array([float(m)])
+                own = own + np.asarray(J, float)
+            pts.append(x), masses.append(mi), rows.append(self._rows(a, x))
+        cms = combined(cms, lumped_terms(np.vstack(pts) - body.origin, np.concatenate(masses), np.vstack(rows)), own)
         Kr, Mr = cms.stiffnessMatrixReduced, cms.massMatrixReduced
         w2, V = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
         cms = change_basis(cms, V)
         cms.massMatrixReduced, cms.stiffnessMatrixReduced = np.eye(len(w2)), np.diag(w2)  # to round-off
         return cms, np.sqrt(np.abs(w2)) / (2 * np.pi)
+
+    def _rows(self, attachment: str, points) -> np.ndarray:
+        """Mode-basis rows (3 k x m) of global reference ``points`` carried by an attachment's interface:
+        rigidly (its translation and rotation masters) if it has rotations, else its translation."""
+        from mbs.flexible.reduction import rigid_map
+        body = self.body
+        f = body.interface(body.attachment(attachment).interface)
+        masters = f.averaging(body.nodes) @ body.reduction.basis[f.dofs()]
+        if not f.has_rotation:
+            return np.vstack([masters] * len(points))
+        return np.vstack([rigid_map((np.asarray(x, float) - f.centre)[None, :]) @ masters for x in points])
 
     # --- properties ---------------------------------------------------------------------------------
     @property
@@ -292,13 +323,14 @@ class FlexibleBody:
     def inertia_kg_m2(self) -> np.ndarray:
         """3 x 3 inertia tensor about :attr:`com` of the structure and the lumped parts."""
         c = self.com
-        J = self.body.inertia_kg_m2()
-        parts = [(self.body.mass_kg, self.body.com, 0.0)] + [
-            (float(m), self.body.attachment(a).point, np.asarray(Jp, float)) for a, (m, Jp) in self.lumped.items()]
-        J = J + sum(Jp for _, _, Jp in parts[1:]) if self.lumped else J
-        for m, x, _ in parts:
-            d = np.asarray(x) - c
-            J = J + m * (d @ d * np.eye(3) - np.outer(d, d))
+
+        def steiner(m, x):
+            d = np.asarray(x, float) - c
+            return m * (d @ d * np.eye(3) - np.outer(d, d))
+
+        J = self.body.inertia_kg_m2() + steiner(self.body.mass_kg, self.body.com)
+        for a, (m, Jp) in self.lumped.items():
+            J = J + np.asarray(Jp, float) + steiner(float(m), self.body.attachment(a).point)
         return J
 
     @property

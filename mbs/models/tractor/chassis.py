@@ -26,12 +26,12 @@ def build(asm, p):
     if p["body.structure"] == "flexible":
         from mbs.models.tractor import flexible_body
         reduced = flexible_body.for_tractor(p)
-        if not reduced.interface("rear wheel left").has_rotation:    # lumped (flexible_body.rear_wheels_lumped)
+        if flexible_body.STRUCTURE.rear_wheels(p, flexible_body.params_for(p)) != "joined":
             lumped = {f"rear wheel {side}": (rim_mass_kg(p, "rear"),
                                              np.asarray(cylinder_part(rim_mass_kg(p, "rear"), r, w, c).InertiaCOM()))
                       for side, c in wheels.items()}
-            # the tyres' horizontal contact springs act at the contact point below each wheel centre: a
-            # point carried by the wheel centre, turning with the frame, as the lumped wheel does
+            # the tyres' horizontal contact springs act at the contact point below each wheel centre: a point
+            # carried by the wheel's interface, as the lumped wheel is
             carried = [(f"rear wheel {side}", np.asarray(c) - [0.0, 0.0, r]) for side, c in wheels.items()]
             asm.flexible_body("tractor body", reduced, lumped=lumped, carried=carried)
             return

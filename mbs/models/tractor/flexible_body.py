@@ -70,7 +70,7 @@ class TractorBody(FEStructure):
         "panhard_lug.half_section_m": _POS, "panhard_lug.top_margin_m": _POS,
         "nonstructural.tanks_side": P.choice("centre", "right", "left"),
         "reduction.front_pivots": P.choice("RBE2", "RBE3"),
-        "reduction.rear_wheels": P.choice("lumped", "joined"),
+        "reduction.rear_wheels": P.choice("lumped", "lumped-point", "joined"),
         "reduction.panhard_rod_end": P.choice("position", "rigid"),
     }
     TRACTOR_KEYS = ("body.mass_kg", "body.cg_x_m", "body.cg_z_m", "body.wheelbase_m", "rear_wheel.track_m",
@@ -113,8 +113,7 @@ class TractorBody(FEStructure):
         - the five front axle pivots: one RBE2 patch 'front axle support' (the support is a stiff casting; one
           interface instead of five), or with ``reduction.front_pivots = RBE3`` one RBE3 interface each;
           the floating frame follows this interface (the pendulum pivot's, for RBE3);
-        - rear wheels: RBE3, 3 masters where their mass is lumped on the body (:meth:`rear_wheels_lumped`),
-          else 6 (rigid wheel bodies fixed to them);
+        - rear wheels: RBE3, 6 masters; 3 with ``reduction.rear_wheels = lumped-point`` (:meth:`rear_wheels`);
         - Panhard rod end: RBE3, 3 masters with ``reduction.panhard_rod_end = position`` (the bushing's
           translations there, its torsion on the floating frame), 6 with ``rigid``;
         - cab bushings and lower ends of the rear spring-dampers (translational forces): RBE3, 3 masters.
@@ -127,17 +126,20 @@ class TractorBody(FEStructure):
         if name in BUSHINGS:
             return name, "RBE3", BUSHING_MASTERS
         if name.startswith("rear wheel"):
-            return name, "RBE3", 3 if p is not None and self.rear_wheels_lumped(p, fp) else 6
+            return name, "RBE3", 3 if p is not None and self.rear_wheels(p, fp) == "lumped-point" else 6
         if name == "Panhard rod body":
             return name, "RBE3", 3 if fp["reduction.panhard_rod_end"] == "position" else 6
         return name, "RBE3", 6
 
     @staticmethod
-    def rear_wheels_lumped(p, fp) -> bool:
-        """True if the rear wheels' mass and inertia are lumped on the body (``reduction.rear_wheels =
-        lumped``) and the rear tyre attaches to a position marker (the enveloped and point-follower tyres;
-        the ring tyres need the wheel's rotation, so their wheels stay rigid bodies joined to the body)."""
-        return fp["reduction.rear_wheels"] == "lumped" and p["tyre.model"] in ("enveloped", "point-follower")
+    def rear_wheels(p, fp) -> str:
+        """How the rear wheels (rims) sit on the flexible body: ``reduction.rear_wheels`` ('lumped': a mass
+        distribution with the rim's mass and inertia moving rigidly with its 6-master interface; 'lumped-point':
+        its mass on a 3-master interface, its own inertia turning with the floating frame; 'joined': a rigid
+        wheel body locked to a 6-master interface). The ring tyres need a wheel body: 'joined' with them."""
+        if p["tyre.model"] not in ("enveloped", "point-follower"):
+            return "joined"
+        return fp["reduction.rear_wheels"]
 
     def reference(self, fp) -> str:
         return REFERENCE if fp["reduction.front_pivots"] == "RBE2" else "front axle pendulum"
