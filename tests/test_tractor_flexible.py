@@ -11,8 +11,9 @@ Checks against something independent, tolerances stated where used:
   and the damped ride modes within 2 % (body; its first elastic system mode is near 31 Hz) and 4 % (cabin:
   mounted, its first elastic mode is at 20 Hz, just above the cab-mount modes at 17 Hz);
 - free decay of the flexible tractor (linear force elements) against its own eigen-analysis: body heave and
-  pitch within 0.2 % in frequency and 2 % in damping, the first mainly elastic mode (about 75 Hz) within
-  0.5 % at h = 0.25 ms (generalized-alpha's period error there is (h omega)^2 / 12 ~ 0.1 %).
+  pitch within 0.2 % in frequency and 2 % in damping, the first mainly elastic mode (31 Hz: the rims' wobble
+  on the axle arms, the rims lumped on the body) within 0.5 % at h = 0.25 ms (generalized-alpha's period
+  error there is (h omega)^2 / 12 ~ 0.1 %).
 """
 
 from __future__ import annotations

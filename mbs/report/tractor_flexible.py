@@ -160,7 +160,8 @@ def convergence_table(out, res, overrides=None) -> str:
     for n in sorted(keys):
         b, m = res[f"bump-{keys[n]}"], res[f"modal-{keys[n]}"]
         el = [x["frequency_hz"] for x in m["modes"] if x["frequency_hz"] > 30.0][:3]
-        rows.append([n, *el, *(b["peak_m_s2"][k] for k in ("cabin_front_bushing_left", "cabin_rear_spring_damper_left",
+        label = f"{n} (default)" if keys[n] == "flexible" else n      # the count the body's criterion keeps
+        rows.append([label, *el, *(b["peak_m_s2"][k] for k in ("cabin_front_bushing_left", "cabin_rear_spring_damper_left",
                                                            "cabin_floor", "seat")), b["real_time_factor"]])
     header = ["fixed-interface modes", "system mode 1 > 30 Hz [Hz]", "mode 2 [Hz]", "mode 3 [Hz]",
               "cabin, left bushing peak [m/s2]", "cabin, left spring-damper peak [m/s2]", "cabin floor peak [m/s2]",
