@@ -184,6 +184,28 @@ class ReducedBody:
         return np.diag(2.0 * self.damping_ratio * w)
 
 
+def inertia_points(point, mass_kg: float, inertia_kg_m2):
+    """Seven point masses with total ``mass_kg``, centre ``point`` and inertia tensor ``inertia_kg_m2`` about
+    it: half the mass at the point, pairs on the principal axes at the same distance d from it (pair k of
+    mass mu_k adds 2 mu_k d^2 to the two other principal inertias). Returns (positions 7 x 3, masses)."""
+    w, E = np.linalg.eigh(0.5 * (np.asarray(inertia_kg_m2, float) + np.asarray(inertia_kg_m2, float).T))
+    A = 0.5 * (w.sum() - 2 * w)                       # second moments along each principal axis
+    if np.any(A < -1e-12 * max(w.max(), 1e-30)):
+        raise InputError(f"lumped part: inertia {list(w)} violates the triangle inequality")
+    A = np.maximum(A, 0.0)
+    d = np.sqrt(max(A.sum(), 1e-30) / (0.5 * mass_kg)) if mass_kg > 0 else 1.0
+    mu = A / (2 * d * d)
+    x = [np.asarray(point, float)] + [np.asarray(point, float) + s * d * E[:, k] for k in range(3) for s in (1, -1)]
+    m = [mass_kg - 2 * mu.sum()] + [mu[k] for k in range(3) for _ in (1, -1)]
+    return np.array(x), np.array(m)
+
+
+def FFRFTermsCopy(t, **changes):
+    """A copy of FFRF terms with some fields replaced (the cached structure's terms stay as they are)."""
+    from mbs.flexible.ffrf import FFRFTerms
+    return FFRFTerms(**{**t.__dict__, **changes})
+
+
 class FlexibleBody:
     """A :class:`ReducedBody` in an Exudyn system: ``ObjectFFRFreducedOrder`` under gravity.
 
@@ -193,7 +215,8 @@ class FlexibleBody:
     """
 
     def __init__(self, mbs, body: ReducedBody, gravity=(0.0, 0.0, -G), name: str | None = None,
-                 show: bool = True, color=(0.6, 0.6, 0.65, 1.0)):
+                 show: bool = True, color=(0.6, 0.6, 0.65, 1.0), lumped: dict | None = None,
+                 carried: list | None = None):
         import exudyn as exu
         from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, NodeGenericODE2,
                                           NodeRigidBodyEP, ObjectFFRFreducedOrder, VObjectFFRFreducedOrder)
@@ -202,7 +225,9 @@ class FlexibleBody:
         self.mbs, self.body = mbs, body
         self.name = name or body.name
         self.gravity = tuple(float(g) for g in gravity)
-        cms = body.cms()
+        self.lumped = dict(lumped or {})
+        self._carried = [(str(a), np.asarray(x, float)) for a, x in (carried or [])]
+        cms, self.frequencies_Hz = self._terms()
         n = body.n_coordinates
         self.node_rigid = mbs.AddNode(NodeRigidBodyEP(name=f"{self.name} frame",
                                                       referenceCoordinates=list(body.origin) + list(eulerParameters0)))
@@ -215,7 +240,8 @@ class FlexibleBody:
             mc.SetWithDenseMatrix(np.asarray(A), useDenseMatrix=False)
             return mc
 
-        damping = container(body.modal_damping_matrix()) if body.damping_ratio > 0 else []
+        damping = (container(np.diag(4 * np.pi * body.damping_ratio * self.frequencies_Hz))
+                   if body.damping_ratio > 0 else [])
         self.object = mbs.AddObject(ObjectFFRFreducedOrder(
             name=self.name, nodeNumbers=[self.node_rigid, self.node_modal],
             massMatrixReduced=container(cms.massMatrixReduced),
@@ -234,15 +260,78 @@ class FlexibleBody:
         self._markers: dict = {}
         self.frame_body = None
 
+    def _terms(self):
+        """The FFRF matrices of the structure with the ``lumped`` rigid parts (attachment name -> (mass,
+        3 x 3 inertia about the attachment point)) and the ``carried`` points. A part on an interface with
+        rotations is a mass distribution with its mass and inertia (:func:`inertia_points`) moving rigidly
+        with the interface, as a rigid body locked to it would; on a translational interface its mass moves
+        with the interface's centre and its own inertia turns with the floating frame (the interface's
+        elastic rotation left out). The basis is orthogonalised again with the parts' mass, so the reduced
+        mass matrix stays the identity and modal damping acts on the modes of the loaded structure.
+        Returns (terms, eigenfrequencies in Hz with the reference interface held)."""
+        import scipy.linalg as sla
+        from mbs.flexible.ffrf import change_basis, combined, lumped_terms
+
+        body = self.body
+        cms = body.cms()
+        if self._carried:       # more virtual nodes, carried rigidly by their attachment's interface
+            rows = [self._rows(a, [x]) for a, x in self._carried]
+            cms = FFRFTermsCopy(cms, modeBasis=np.vstack([cms.modeBasis, *rows]),
+                                xRef=np.concatenate([cms.xRef, *[x - body.origin for _, x in self._carried]]))
+        if not self.lumped:
+            return cms, body.frequencies_Hz
+        pts, masses, rows, own = [], [], [], np.zeros((3, 3))
+        for a, (m, J) in self.lumped.items():
+            point = body.attachment(a).point
+            if body.interface(body.attachment(a).interface).has_rotation:
+                x, mi = inertia_points(point, float(m), J)
+            else:
+                x, mi = point[None, :], np.array([float(m)])
+                own = own + np.asarray(J, float)
+            pts.append(x), masses.append(mi), rows.append(self._rows(a, x))
+        cms = combined(cms, lumped_terms(np.vstack(pts) - body.origin, np.concatenate(masses), np.vstack(rows)), own)
+        Kr, Mr = cms.stiffnessMatrixReduced, cms.massMatrixReduced
+        w2, V = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+        cms = change_basis(cms, V)
+        cms.massMatrixReduced, cms.stiffnessMatrixReduced = np.eye(len(w2)), np.diag(w2)  # to round-off
+        return cms, np.sqrt(np.abs(w2)) / (2 * np.pi)
+
+    def _rows(self, attachment: str, points) -> np.ndarray:
+        """Mode-basis rows (3 k x m) of global reference ``points`` carried by an attachment's interface:
+        rigidly (its translation and rotation masters) if it has rotations, else its translation."""
+        from mbs.flexible.reduction import rigid_map
+        body = self.body
+        f = body.interface(body.attachment(attachment).interface)
+        masters = f.averaging(body.nodes) @ body.reduction.basis[f.dofs()]
+        if not f.has_rotation:
+            return np.vstack([masters] * len(points))
+        return np.vstack([rigid_map((np.asarray(x, float) - f.centre)[None, :]) @ masters for x in points])
+
     # --- properties ---------------------------------------------------------------------------------
     @property
     def mass_kg(self) -> float:
-        return self.body.mass_kg
+        """Mass of the structure and the lumped parts."""
+        return self.body.mass_kg + sum(float(m) for m, _ in self.lumped.values())
 
     @property
     def com(self) -> np.ndarray:
-        """Centre of mass in the reference configuration (global)."""
-        return self.body.com
+        """Centre of mass in the reference configuration (global), lumped parts included."""
+        m0 = self.body.mass_kg
+        s = m0 * self.body.com + sum(float(m) * self.body.attachment(a).point for a, (m, _) in self.lumped.items())
+        return s / self.mass_kg
+
+    def inertia_kg_m2(self) -> np.ndarray:
+        """3 x 3 inertia tensor about :attr:`com` of the structure and the lumped parts."""
+        c = self.com
+
+        def steiner(m, x):
+            d = np.asarray(x, float) - c
+            return m * (d @ d * np.eye(3) - np.outer(d, d))
+
+        J = self.body.inertia_kg_m2() + steiner(self.body.mass_kg, self.body.com)
+        for a, (m, Jp) in self.lumped.items():
+            J = J + np.asarray(Jp, float) + steiner(float(m), self.body.attachment(a).point)
+        return J
 
     @property
     def attachments(self) -> dict:
@@ -283,11 +372,40 @@ class FlexibleBody:
                     meshNodeNumbers=list(a.frame_nodes), weightingFactors=[0.25] * 4))
         return self._markers[key]
 
+    def frame_marker_at(self, global_position) -> int:
+        """``MarkerBodyRigid`` at a global point of the light body locked to the floating frame: position and
+        rotation of the frame (no elastic motion)."""
+        from exudyn.itemInterface import MarkerBodyRigid
+        key = ("frame", tuple(np.round(np.asarray(global_position, float), 9)))
+        if key not in self._markers:
+            self._markers[key] = self.mbs.AddMarker(MarkerBodyRigid(
+                name=f"{self.name}: frame at {list(key[1])}", bodyNumber=self.frame_rigid_body(),
+                localPosition=list(np.asarray(global_position, float) - self.body.origin)))
+        return self._markers[key]
+
     def marker_at(self, global_position, tolerance_m: float = 1e-3) -> int:
+        """Position marker at an attachment, or at a ``carried`` point (the translation of its attachment's
+        centre, the rotation of the floating frame), found by the global reference position."""
+        pos = np.asarray(global_position, float)
+        n0 = len(self.body.nodes) + len(self.body.virtual()[0])
+        for i, (a, x) in enumerate(self._carried):
+            if np.linalg.norm(x - pos) <= tolerance_m:
+                key = ("carried", i)
+                if key not in self._markers:
+                    from exudyn.itemInterface import MarkerSuperElementPosition
+                    self._markers[key] = self.mbs.AddMarker(MarkerSuperElementPosition(
+                        name=f"{self.name}: {list(x)} carried by {a}", bodyNumber=self.object,
+                        meshNodeNumbers=[n0 + i], weightingFactors=[1.0]))
+                return self._markers[key]
         return self.marker(self.attachment_at(global_position, tolerance_m))
 
     def rigid_marker_at(self, global_position, tolerance_m: float = 1e-3) -> int:
         return self.rigid_marker(self.attachment_at(global_position, tolerance_m))
+
+    def has_rotation_at(self, global_position, tolerance_m: float = 1e-3) -> bool:
+        """True if the attachment at a global point is on an interface with rotations (a rigid marker fits)."""
+        a = self.body.attachment(self.attachment_at(global_position, tolerance_m))
+        return self.body.interface(a.interface).has_rotation
 
     def frame_rigid_body(self) -> int:
         """A light rigid body (``FRAME_BODY_MASS_KG``) locked to the floating frame's node: it moves exactly
