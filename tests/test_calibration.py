@@ -226,7 +226,7 @@ def test_a_calibrated_variant_carries_the_case_settings_and_feeds_the_report(tmp
     them), loads as a variant, and mbs report --variant runs every tractor section on it, --set on top."""
     from types import SimpleNamespace
     from mbs.calibration.case import load_case
-    from mbs.report import tractor_overrides
+    from mbs.studies.tractor_model import tractor_overrides
     from mbs.report.calibration import variant_text
     case = load_case("tractor-table6")
     values = {p.key: p.guess * 1.1 for p in case.parameters}

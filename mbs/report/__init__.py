@@ -19,10 +19,11 @@ import sys
 import time
 from pathlib import Path
 
-from mbs import models, output, provenance
+from mbs import output, provenance
 from mbs.report import (section_cache, tractor, tractor_flexible, tractor_studies, tractor_tyres, validation,
                         wheel_loader_5dof, wheel_loader_half)
 from mbs.studies.runner import run_studies
+from mbs.studies.tractor_model import tractor_overrides
 
 SECTIONS = [
     ("5-DOF wheel loader with boom suspension (paper 000)", wheel_loader_5dof),
@@ -38,12 +39,6 @@ SECTIONS = [
 def _say(text: str, progress: bool) -> None:
     if progress:
         print(text, file=sys.stderr, flush=True)
-
-
-def tractor_overrides(overrides: dict | None = None, variant: str | None = None) -> dict:
-    """What every tractor section runs with: the variant file's values, then ``--set`` on top."""
-    from_variant = {} if variant is None else dict(models.load_params("tractor", variant=variant).overrides)
-    return {**from_variant, **(overrides or {})}
 
 
 def build_report(out_dir="reports", quick: bool = False, *, workers=None, scheduler=None,

@@ -5,7 +5,7 @@ the modal analysis (beside the paper's Table 6) and the bump-track run. Each is 
 
 from __future__ import annotations
 
-from mbs import runs
+from mbs import models, runs
 from mbs.studies.runner import Case, Study, source_fingerprint
 from mbs.studies.validation_case import frequencies_after_passages
 
@@ -64,6 +64,13 @@ def bump_case(overrides: dict, duration_s: float | None) -> dict:
             "road": rd.description, "speed_km_h": p["ride.speed_km_h"],
             "real_time_factor": res.summary["real_time_factor"],
             "frequency_after_peak": _table4(res, p, rd)}
+
+
+def tractor_overrides(overrides: dict | None = None, variant: str | None = None) -> dict:
+    """What every tractor study of ``mbs report`` runs with: the variant file's values (``--variant``, e.g.
+    the ``variant.toml`` of ``mbs calibrate``), then ``--set`` on top."""
+    from_variant = {} if variant is None else dict(models.load_params(MODEL, variant=variant).overrides)
+    return {**from_variant, **(overrides or {})}
 
 
 def _table4(res, p, rd) -> dict:
