@@ -333,6 +333,31 @@ def test_time_and_position_contact_give_the_same_force(front_tyre):
     np.testing.assert_allclose(np.column_stack([F_np, Fx_np]), Fp[:, :, 0], rtol=1e-9, atol=1e-6)
 
 
+def test_bucketed_lookup_gives_the_same_force_to_the_last_bit(front_tyre):
+    """The x buckets of the compiled lookup (exudyn_tyre._force_function_factory) only shorten the table
+    trees: at positions inside, at and between bucket edges, before and beyond the profile, and at
+    centre heights across every level (lift-off included) the force equals the one-tree lookup bit for
+    bit, and the numpy twin to round-off."""
+    from mbs.roads.iso5008 import iso5008_road
+    tyre, _ = front_tyre
+    prof = tyre.road_profile(iso5008_road("rough"), "left", x_range=(4.0, 7.0))
+    assert len(prof.x) > 500                                  # a rough stretch: long tables
+    edges = prof.x[16::16]
+    x = np.concatenate([np.linspace(3.0, 8.0, 41), edges[::7], edges[3:40:9] + 1e-7, [prof.x[0], prof.x[-1]]])
+    z_road = np.interp(x, prof.x, prof.height[0])
+    systems = {b: _wheel_system(tyre, None, 1.0, 1000.0, profile=prof, bucket_points=b) for b in (None, 16, 3)}
+    ds = np.linspace(-0.01, 1.2 * prof.levels_m[-1], 9)
+    X, Dm = np.meshgrid(x, ds)
+    Z = z_road[None, :] + tyre.radius_m - Dm
+    out = {b: np.array(_evaluate(s[1], s[3], X.ravel(), Z.ravel(), vx=1.4, vz=-0.2)) for b, s in systems.items()}
+    assert np.array_equal(out[16], out[None]) and np.array_equal(out[3], out[None])
+    assert np.count_nonzero(out[None][0] == 0.0) > 0 and np.count_nonzero(out[None][0] > 0.0) > 100
+    inside = (X.ravel() >= prof.x[0]) & (X.ravel() <= prof.x[-1])   # the twin holds the end slopes beyond
+    twin = systems[16][3].forces(0.0, np.column_stack([X.ravel(), Z.ravel(), 0 * X.ravel()]),
+                                 np.tile([1.4, -0.2, 0.0], (X.size, 1)))
+    np.testing.assert_allclose(np.array(twin)[:, inside], out[16][:, inside], rtol=1e-9, atol=1e-6)
+
+
 def test_tyre_interface_and_numpy_twin():
     assert issubclass(EnvelopedRadialTyre, Tyre) and issubclass(PointFollowerTyre, Tyre)
     with pytest.raises(TypeError):

@@ -40,6 +40,8 @@ from mbs.tyres.contact import (EffectiveProfile, RadialSpringReference, effectiv
 
 CONTACT_MODES = ("position", "time")
 _FAR_M = 1.0e4   # flat extension of the profile tables beyond their range (the road is level there)
+# profile points per x bucket of the compiled lookup (_force_function_factory); None: one tree per table
+LOOKUP_BUCKET_POINTS = 16
 
 
 @dataclass
@@ -202,7 +204,8 @@ class EnvelopedRadialTyre(Tyre):
     def build(self, mbs, wheel_marker: int, road, *, side: str = "left", x_range=None, up_axis: int = 1,
               contact: str = "position", x_start_m: float | None = None, speed_m_s: float = 0.0,
               end_time_s: float | None = None, ground_marker: int | None = None, name: str | None = None,
-              profile: EffectiveProfile | None = None, travel=None, force_channels: str = "sensor") -> TyreHandle:
+              profile: EffectiveProfile | None = None, travel=None, force_channels: str = "sensor",
+              bucket_points: int | None = LOOKUP_BUCKET_POINTS) -> TyreHandle:
         """Add the tyre between the ground and ``wheel_marker`` (a position marker at the wheel centre).
 
         road        a :class:`mbs.roads.base.Road` (track ``side``) or an (x, z) polyline
@@ -219,6 +222,8 @@ class EnvelopedRadialTyre(Tyre):
                     compiled law once more at every step; 'twin': computed after the run from the wheel
                     centre's position and velocity (two marker sensors) by :meth:`TyreHandle.forces`
                     (:class:`mbs.model.ComputedChannel`; not with ``travel``, which the twin does not know)
+        bucket_points  profile points per x bucket of the compiled lookup (None: one tree per table, the
+                    same force to the last bit, slower on long rough roads; see _force_function_factory)
 
         The element has no longitudinal stiffness on level ground: a static solve needs the wheel's x
         held or driven, and should start with the tyre deflected (zero stiffness at zero deflection).
@@ -248,7 +253,7 @@ class EnvelopedRadialTyre(Tyre):
             ground_marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=g))
         co = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             markerNumbers=[ground_marker, wheel_marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
-        uf = _force_function_factory(profile, self.vertical, up_axis, contact, x0, V, x_ref, travel)
+        uf = _force_function_factory(profile, self.vertical, up_axis, contact, x0, V, x_ref, travel, bucket_points)
         fn = CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction", co)
         mbs.SetObjectParameter(co, "springForceUserFunction", fn)
         if force_channels not in ("sensor", "twin"):
@@ -322,8 +327,26 @@ def _sub_curve(d, F, lo, hi):
     return xs, interpolate(xs, d, F)
 
 
+def _bucket_edges(x, points: int | None):
+    """Inner edges of the x buckets: every ``points``-th profile point (none for ``points`` None or 0)."""
+    if not points:
+        return np.empty(0)
+    return np.asarray(x, float)[int(points)::int(points)]
+
+
+def _restrict(table, a: float, b: float):
+    """The rows of a piecewise-linear table that hold its segments over [a, b): for every x in [a, b)
+    the restricted table has the same segment, knots and end values, so it evaluates to the same bits."""
+    xs, ys = table
+    i0 = max(0, int(np.searchsorted(xs, a, side="right")) - 1)
+    i1 = min(len(xs) - 1, int(np.searchsorted(xs, b, side="left")))
+    i1 = max(i1, i0 + 1)
+    return xs[i0:i1 + 1], ys[i0:i1 + 1]
+
+
 def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharacteristic, up: int,
-                            contact: str, x0: float, V: float, x_ref: float, travel=None):
+                            contact: str, x0: float, V: float, x_ref: float, travel=None,
+                            bucket_points: int | None = None):
     """Factory (Exudyn's argument check rejects closures with default arguments).
 
     Cost: a symbolic expression re-evaluates a sub-expression at every place it is referenced, so the
@@ -331,8 +354,18 @@ def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharact
     at every node of the curve's tree).  Instead one tree over the levels selects the segment, and each
     leaf evaluates the curve restricted to that segment's deflection range on that segment's own
     (cheap) deflection; the force is evaluated once and multiplied into the direction vector.
+
+    Still, one evaluation looks up the profile tables some 30 times, each a tree as deep as log2 of
+    the profile's points (13 on a 35 m rough track).  With ``bucket_points`` the x axis is cut into
+    buckets of that many profile points: one tree over x picks the bucket (once for the force, once
+    for the slope), and inside it every table is only the few rows that cover the bucket
+    (:func:`_restrict`), so each lookup is 4-5 comparisons deep.  The arithmetic on the path taken
+    is the same, so the force is the same to the last bit; the expression is larger (the level trees
+    repeated per bucket).
     """
     zc_tabs, beta_tabs, rate_tabs = _tables(profile)
+    edges = _bucket_edges(profile.x, bucket_points)
+    bounds = np.concatenate([[-np.inf], edges, [np.inf]])
     D = [float(v) for v in profile.levels_m]
     K = len(D)
     cd, cF = vertical.deflection_m, vertical.spring_force_N
@@ -347,6 +380,7 @@ def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharact
 
     def tyre_force(mbs, t, itemNumber, u, v, k, d, offset):
         import exudyn as exu
+        from mbs.symbolic_curves import segment_tree
         esym = exu.symbolic
         R_ = esym.Real
         if contact == "time" and travel is not None:   # a prescribed speed profile: s(t), v(t) tables
@@ -359,46 +393,56 @@ def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharact
             x = u[0]
             xdot = v[0]
         zc = u[up]
-        zk = [piecewise_linear(x, *tab, what="tyre effective height") for tab in zc_tabs]
-        bk = [piecewise_linear(x, *tab, what="tyre effective slope") for tab in beta_tabs]
-        rk = [piecewise_linear(x, *tab, what="tyre effective height rate") for tab in rate_tabs]
 
-        def lam(i):
-            return (zk[i] - zc) / (zk[i] - zk[i + 1])
+        def lookups(a, b):
+            return ([piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective height") for tab in zc_tabs],
+                    [piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective slope") for tab in beta_tabs],
+                    [piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective height rate")
+                     for tab in rate_tabs])
 
-        def deflection(i):
-            if i < 0:
-                return R_(D[0]) + zk[0] - zc
-            if i >= K - 1:
-                return R_(D[-1]) + zk[-1] - zc
-            return R_(D[i]) + lam(i) * R_(D[i + 1] - D[i])
+        def bucket(zk, bk, rk):
+            """(F, beta) on one x bucket, from its lookups."""
+            def lam(i):
+                return (zk[i] - zc) / (zk[i] - zk[i + 1])
 
-        def interp(i, vals):
-            if i < 0:
-                return vals[0]
-            if i >= K - 1:
-                return vals[-1]
-            return vals[i] + lam(i) * (vals[i + 1] - vals[i])
+            def deflection(i):
+                if i < 0:
+                    return R_(D[0]) + zk[0] - zc
+                if i >= K - 1:
+                    return R_(D[-1]) + zk[-1] - zc
+                return R_(D[i]) + lam(i) * R_(D[i + 1] - D[i])
 
-        def force(i):
-            spring = piecewise_linear(deflection(i), *subs[i + 1], what="tyre vertical curve")
-            damp = R_(c) * (interp(i, rk) * xdot - v[up])
-            lower = D[i] if i >= 0 else 0.0          # smallest deflection on this segment
-            if lower < ramp:
-                damp = damp * esym.min(deflection(i) * R_(1.0 / ramp), R_(1.0))
-            F = esym.max(spring + damp, R_(0.0))
-            if i < 0:                               # only above the first level can the tyre lift off
-                F = esym.IfThenElse(deflection(i) > R_(0.0), F, R_(0.0))
-            return F
+            def interp(i, vals):
+                if i < 0:
+                    return vals[0]
+                if i >= K - 1:
+                    return vals[-1]
+                return vals[i] + lam(i) * (vals[i + 1] - vals[i])
 
-        def tree(lo, hi, leaf):  # segments lo..hi; segment i lies between levels i and i+1
-            if lo == hi:
-                return leaf(lo)
-            mid = (lo + hi + 1) // 2          # zc >= zk[mid] -> segments < mid
-            return esym.IfThenElse(zc < zk[mid], tree(mid, hi, leaf), tree(lo, mid - 1, leaf))
+            def force(i):
+                spring = piecewise_linear(deflection(i), *subs[i + 1], what="tyre vertical curve")
+                damp = R_(c) * (interp(i, rk) * xdot - v[up])
+                lower = D[i] if i >= 0 else 0.0          # smallest deflection on this segment
+                if lower < ramp:
+                    damp = damp * esym.min(deflection(i) * R_(1.0 / ramp), R_(1.0))
+                F = esym.max(spring + damp, R_(0.0))
+                if i < 0:                               # only above the first level can the tyre lift off
+                    F = esym.IfThenElse(deflection(i) > R_(0.0), F, R_(0.0))
+                return F
 
-        F = tree(-1, K - 1, force) if K > 1 else force(-1)
-        beta = tree(-1, K - 1, lambda i: interp(i, bk)) if K > 1 else bk[0]
+            def tree(lo, hi, leaf):  # segments lo..hi; segment i lies between levels i and i+1
+                if lo == hi:
+                    return leaf(lo)
+                mid = (lo + hi + 1) // 2          # zc >= zk[mid] -> segments < mid
+                return esym.IfThenElse(zc < zk[mid], tree(mid, hi, leaf), tree(lo, mid - 1, leaf))
+
+            F = tree(-1, K - 1, force) if K > 1 else force(-1)
+            beta = tree(-1, K - 1, lambda i: interp(i, bk)) if K > 1 else bk[0]
+            return F, beta
+
+        parts = [bucket(*lookups(a, b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        F = segment_tree(x, edges, [p[0] for p in parts])
+        beta = segment_tree(x, edges, [p[1] for p in parts])
         direction = [beta, R_(0.0), R_(0.0)]
         direction[up] = R_(-1.0)
         return F * esym.Vector(direction)
