@@ -72,13 +72,16 @@ def segment_tree(x, knots, leaves):
     return nodes[0]
 
 
-def piecewise_linear(x, xs, ys, what: str = "table"):
+def piecewise_linear(x, xs, ys, what: str = "table", checked: bool = False):
     """Symbolic f(x) interpolating (xs, ys) linearly; beyond the ends the end segments are extended.
 
     Linear extrapolation (not clamping) keeps the curve's slope, so a force element never loses its
     stiffness outside its table; callers that want a flat continuation add a flat point themselves.
+    ``checked``: (xs, ys) are float arrays already through :func:`check_table` and :func:`drop_collinear`
+    (the rows of such a table, as the tyre's bucketed lookup builds thousands of them).
     """
-    xs, ys = drop_collinear(*check_table(xs, ys, what))
+    if not checked:
+        xs, ys = drop_collinear(*check_table(xs, ys, what))
     slopes = np.diff(ys) / np.diff(xs)
     leaves = [y0 + s * (-x0 + x) for x0, y0, s in zip(xs[:-1].tolist(), ys[:-1].tolist(), slopes.tolist())]
     return segment_tree(x, xs[1:-1], leaves)

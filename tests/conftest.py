@@ -13,6 +13,7 @@ SLOW_TESTS = {
     "test_tractor.py::test_suspended_front_axle_variant",
     "test_speed_profile.py::test_speed_profile_from_file_reaches_the_bump_later",
     "test_tractor_studies.py::test_ride_window_is_the_time_on_the_track",
+    "test_tractor_studies.py::test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step",
     "test_tractor_rigid_ring.py::test_bump_track_peaks_come_down_with_the_slip_law_not_the_belt",
 }
 

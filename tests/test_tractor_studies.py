@@ -57,3 +57,22 @@ def test_study_cases_carry_the_report_overrides_under_their_own():
     assert by["rough"]["overrides"] == {"tyre.front_pressure_bar": 1.4, "seat.damping_factor": 0.9}
     assert by["tyres-1bar"]["overrides"]["tyre.front_pressure_bar"] == 1.0          # the case's own wins
     assert R.study(True).name == "tractor-rides-quick" and R.study(False).name == "tractor-rides"
+
+
+def test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step(monkeypatch):
+    """The ISO 5008 rides' step and Newton tolerance (data/studies/tractor_iso5008.toml) against the same
+    rough-track stretch at a quarter of the step and a tight tolerance: every one-third-octave band of
+    every spectrum channel, up to the 125 Hz band, within 0.2 dB, and the seat a_w within 0.5 %."""
+    s = R.settings()
+    assert s["comfort.f_max_Hz"] == 125.0
+    case = dict(next(c for c in R.cases() if c["id"] == "rough"), quick_track_s=5.0)
+    new = R.run_case(case)
+    fine = dict(s, **{"comfort.time_step_s": s["comfort.time_step_s"] / 4,
+                      "comfort.newton_relative_tolerance_ratio": 1e-8})
+    monkeypatch.setattr(R, "settings", lambda path=R.STUDY_FILE: fine)
+    ref = R.run_case(case)
+    assert list(new["band_nominal_Hz"]) == list(ref["band_nominal_Hz"]) and new["band_nominal_Hz"][-1] == 125.0
+    for ch in R.SPECTRUM_CHANNELS:
+        dl = new[f"{ch}_band_level_dB"] - ref[f"{ch}_band_level_dB"]
+        assert abs(dl).max() < 0.2, (ch, dl)
+    assert new["seat_Wk"]["aw_m_s2"] == pytest.approx(ref["seat_Wk"]["aw_m_s2"], rel=5e-3)

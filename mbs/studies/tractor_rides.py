@@ -36,7 +36,7 @@ MOUNTS = ("front_bushing_left", "front_bushing_right", "rear_spring_damper_left"
 SPECTRUM_CHANNELS = ([f"body_{m}" for m in MOUNTS] + [f"cabin_{m}" for m in MOUNTS]
                      + ["cabin_floor", "seat", "driver"])
 QUICK_TRACK_S = 9.0          # --quick: the first seconds of the rough track only
-DECIMATE = 5                 # stored time histories at 200 Hz (spectra are computed at the full rate)
+DECIMATE = 5                 # stored time histories at a fifth of the rate (spectra are computed at the full rate)
 
 
 def settings(path=STUDY_FILE) -> dict:
@@ -45,7 +45,7 @@ def settings(path=STUDY_FILE) -> dict:
     out = study_file.read(path)
     study_file.positive(path, out, "rough.speed_km_h", "smooth.speed_km_h", "rough.run_out_s", "smooth.run_out_s",
                         "comfort.exposure_h", "comfort.f_min_Hz", "comfort.f_max_Hz", "comfort.time_step_s",
-                        "speed_profile.duration_s")
+                        "comfort.newton_relative_tolerance_ratio", "speed_profile.duration_s")
     t = out.get("speed_profile.times_s")
     for key in ("speed_profile.mild_km_h", "speed_profile.strong_km_h"):
         if not (isinstance(t, list) and isinstance(out.get(key), list) and len(out[key]) == len(t)):
@@ -120,6 +120,7 @@ def run_case(case: dict) -> dict:
     overrides = dict(case["overrides"])
     if case["study"] != "speed profile":
         overrides["solver.time_step_s"] = s["comfort.time_step_s"]
+        overrides["solver.newton_relative_tolerance_ratio"] = s["comfort.newton_relative_tolerance_ratio"]
     res, p, rd = runs.ride("tractor", case["road"], case["speed_km_h"], duration, overrides,
                            speed_profile=case.get("speed_profile"))
     t = res.time_s

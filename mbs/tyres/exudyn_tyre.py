@@ -363,7 +363,10 @@ def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharact
     is the same, so the force is the same to the last bit; the expression is larger (the level trees
     repeated per bucket).
     """
-    zc_tabs, beta_tabs, rate_tabs = _tables(profile)
+    from mbs.symbolic_curves import check_table
+    zc_tabs, beta_tabs, rate_tabs = ([drop_collinear(*check_table(*tab, what)) for tab in tabs] for tabs, what in
+                                     zip(_tables(profile), ("tyre effective height", "tyre effective slope",
+                                                            "tyre effective height rate")))
     edges = _bucket_edges(profile.x, bucket_points)
     bounds = np.concatenate([[-np.inf], edges, [np.inf]])
     D = [float(v) for v in profile.levels_m]
@@ -395,10 +398,8 @@ def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharact
         zc = u[up]
 
         def lookups(a, b):
-            return ([piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective height") for tab in zc_tabs],
-                    [piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective slope") for tab in beta_tabs],
-                    [piecewise_linear(x, *_restrict(tab, a, b), what="tyre effective height rate")
-                     for tab in rate_tabs])
+            return tuple([piecewise_linear(x, *_restrict(tab, a, b), checked=True) for tab in tabs]
+                         for tabs in (zc_tabs, beta_tabs, rate_tabs))
 
         def bucket(zk, bk, rk):
             """(F, beta) on one x bucket, from its lookups."""

@@ -16,6 +16,7 @@ from mbs.model import Channel, ComputedChannel, System, VehicleModel
 from mbs.models.tractor import cabin, chassis, front_axle, seat, tyres
 from mbs.models.tractor.assembly import Assembly
 from mbs.models.tractor.schema import ALIASES, SCHEMA, SUBFILE_PREFIXES
+from mbs.tyres.exudyn_tyre import LOOKUP_BUCKET_POINTS
 
 NAME = "tractor"
 PARAM_FILE = "tractor.toml"
@@ -73,12 +74,15 @@ class Tractor(VehicleModel):
         return self.params["body.wheelbase_m"]
 
     def assemble(self, road=None, end_time_s: float = 0.0, force_elements: str = "symbolic",
-                 speed_profile=None, rolling: bool = True) -> System:
+                 speed_profile=None, rolling: bool = True,
+                 tyre_bucket_points: int | None = LOOKUP_BUCKET_POINTS) -> System:
         """``force_elements``: 'symbolic' (compiled curves), 'python' (callbacks) or 'linear' (built-in
         linear elements at the curves' slope at zero), see :class:`mbs.force_elements.ElementSet`;
         ``speed_profile``: (times_s, speeds_km_h) instead of the constant ``ride.speed_km_h``;
-        ``rolling=False``: the tyres at rest (the rigid ring's patch on the road, no slip)."""
-        return _assemble(self, road, end_time_s, force_elements, speed_profile, rolling)
+        ``rolling=False``: the tyres at rest (the rigid ring's patch on the road, no slip);
+        ``tyre_bucket_points``: the enveloping contact's lookup buckets (None: one tree per table, the
+        same forces, slower; :meth:`mbs.tyres.EnvelopedRadialTyre.build`)."""
+        return _assemble(self, road, end_time_s, force_elements, speed_profile, rolling, tyre_bucket_points)
 
     def solver_settings(self, end_time_s: float = 1.0):
         s = super().solver_settings(end_time_s)
@@ -95,7 +99,7 @@ class Tractor(VehicleModel):
 
 
 def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, speed_profile,
-              rolling: bool = True) -> System:
+              rolling: bool = True, tyre_bucket_points: int | None = LOOKUP_BUCKET_POINTS) -> System:
     p = model.params
     if force_elements not in MODES:
         raise ValueError(f"force_elements must be one of {MODES}, got {force_elements!r}")
@@ -109,7 +113,7 @@ def _assemble(model: Tractor, road, end_time_s: float, force_elements: str, spee
     if not rolling and (road is not None or speed_profile is not None):
         raise ValueError("the tractor at rest (rolling=False) takes no road and no speed profile")
     kin = {"x_front0_m": model.x_front0_m(), "speed_m_s": model.speed_m_s() if rolling else 0.0,
-           "end_time_s": end_time_s, "travel": None}
+           "end_time_s": end_time_s, "travel": None, "bucket_points": tyre_bucket_points}
     if speed_profile is not None:
         h = p["solver.time_step_s"]
         t = np.arange(0.0, end_time_s + 2.5 * h, h)

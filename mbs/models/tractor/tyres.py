@@ -96,7 +96,8 @@ def _python_tyre(handle):
 
 
 def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
-    """``kinematics``: dict(x_front0_m, speed_m_s, end_time_s, travel=None or (t, s, v) tables)."""
+    """``kinematics``: dict(x_front0_m, speed_m_s, end_time_s, travel=None or (t, s, v) tables, and optionally
+    bucket_points for the enveloping contact's lookup)."""
     mbs, el = asm.mbs, asm.elements
     kin = kinematics or {"x_front0_m": 0.0, "speed_m_s": 0.0, "end_time_s": 0.0, "travel": None}
     handles = {}
@@ -118,13 +119,15 @@ def build(asm, p, road=None, kinematics=None, axle_loads_N=None):
                   end_time_s=kin["end_time_s"] or None, ground_marker=asm.origin_marker(), name=f"tyre_{axle}_{side}",
                   x_range=x_range, travel=kin["travel"])
         ring = isinstance(tyre, RigidRingTyre)
+        if "bucket_points" in kin:
+            kw["bucket_points"] = kin["bucket_points"]
         if ring:
             h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), load_N=load, **kw)
         elif isinstance(tyre, FlexibleRingTyre):   # its belt nodes carry their own weight (off the rim's mass)
             if kin["travel"] is not None:
                 raise InputError("tyre.model = 'flexible-ring' takes a constant speed, not a speed profile")
             h = tyre.build(mbs, asm.rigid_marker(owner, centre), _Raised(road, delta), gravity_m_s2=GRAVITY_M_S2,
-                           **{k: v for k, v in kw.items() if k != "travel"})
+                           **{k: v for k, v in kw.items() if k not in ("travel", "bucket_points")})
         else:   # forces from the twin after the run: a force sensor re-evaluates the tyre every step
             h = tyre.build(mbs, asm.marker(owner, centre), _Raised(road, delta), **kw,
                            force_channels="sensor" if kin["travel"] is not None else "twin")
