@@ -217,6 +217,17 @@ def test_several_studies_share_one_executor_and_are_stored_apart(tmp_path, log_d
         run_studies([a, a], tmp_path, progress=False)
 
 
+def test_equal_cases_of_two_studies_run_once_and_each_study_stores_its_copy(tmp_path, log_dir, capsys):
+    a = Study("a", toy_cases(log_dir, xs=(1, 2)))
+    b = Study("b", [Case("same-as-x2", FN, dict(a.cases[1].kwargs)), *toy_cases(log_dir, xs=(3,))])
+    res = run_studies([a, b], tmp_path, workers=2)
+    assert calls(log_dir) == 3                                        # x1, x2 (for both) and x3
+    assert deep_equal(res["b"]["same-as-x2"], res["a"]["x2"]) and res["b"]["x3"]["y"] == 9
+    assert deep_equal(load_study("b", tmp_path)["same-as-x2"], res["a"]["x2"])
+    assert "b same-as-x2 = a x2 (cached)" in capsys.readouterr().err
+    assert run_studies([a, b], tmp_path, progress=False)["b"]["same-as-x2"]["y"] == 4 and calls(log_dir) == 3
+
+
 def test_inputs_are_part_of_the_hash_and_a_changed_input_reruns(tmp_path, log_dir):
     plain = Case("a", FN, {"x": 1, "log_dir": str(log_dir)})
     assert Case("a", FN, plain.kwargs, inputs="").hash == plain.hash      # no inputs: the hash of (fn, kwargs)

@@ -675,30 +675,43 @@ def run_studies(studies, out_dir, *, workers: int | None = None, scheduler=None,
             else:
                 todo.append((s, c))
 
+    # cases of different studies with the same hash (the same function, arguments and inputs) run once;
+    # each study still stores its own copy
+    same: dict = {}
+    for s, c in todo:
+        same.setdefault(c.hash, []).append((s, c))
+    runs_ = [group[0] for group in same.values()]
     client = _client_info()
     ex = None
     try:
-        if todo:
-            ex = _executor(scheduler, workers, len(todo), "-".join(names)[:60] if several else names[0])
+        if runs_:
+            ex = _executor(scheduler, workers, len(runs_), "-".join(names)[:60] if several else names[0])
             tasks = [(_run_case, (c.fn, c.kwargs, {"study": s.name, "case_id": c.id, "hash": c.hash}))
-                     for s, c in todo]
-            bar.start(len(todo), ex.workers, {i: w for i, (s, c) in enumerate(todo)
+                     for s, c in runs_]
+            bar.start(len(runs_), ex.workers, {i: w for i, (s, c) in enumerate(runs_)
                                                if (w := _earlier_wall_time(roots[s.name] / c.id)) is not None})
 
             def on_done(i, out):
-                s, c = todo[i]
-                if out["ok"]:
-                    _write_case(roots[s.name] / c.id, out, client)
-                    results[s.name][c.id] = decode_result(out["json"], out["arrays"])
-                    status[s.name][c.id] = {"hash": c.hash, "status": "run",
-                                            "wall_time_s": round(out["wall_time_s"], 3), "worker": out["worker"]}
-                    bar.done(f"{s.name} {c.id}", out["wall_time_s"], task=i)
-                else:
-                    failed[s.name][c.id] = out["traceback"]
-                    exceptions.setdefault(s.name, {})[c.id] = out.get("exception")
-                    status[s.name][c.id] = {"hash": c.hash, "status": "failed", "error": out["error"],
-                                            "worker": out["worker"]}
-                    bar.done(f"{s.name} {c.id}", out["wall_time_s"], error=out["error"], task=i)
+                first = True
+                s0, c0 = runs_[i]
+                for s, c in same[c0.hash]:
+                    if out["ok"]:
+                        _write_case(roots[s.name] / c.id, out, client)
+                        results[s.name][c.id] = decode_result(out["json"], out["arrays"])
+                        status[s.name][c.id] = {"hash": c.hash, "status": "run",
+                                                "wall_time_s": round(out["wall_time_s"], 3), "worker": out["worker"]}
+                        if first:
+                            bar.done(f"{s.name} {c.id}", out["wall_time_s"], task=i)
+                        else:
+                            status[s.name][c.id]["same_as"] = f"{s0.name}/{c0.id}"
+                            bar.done(f"{s.name} {c.id} = {s0.name} {c0.id}", cached=True)
+                    else:
+                        failed[s.name][c.id] = out["traceback"]
+                        exceptions.setdefault(s.name, {})[c.id] = out.get("exception")
+                        status[s.name][c.id] = {"hash": c.hash, "status": "failed", "error": out["error"],
+                                                "worker": out["worker"]}
+                        bar.done(f"{s.name} {c.id}", out["wall_time_s"], error=out["error"], task=i if first else None)
+                    first = False
 
             _execute(ex, tasks, on_done)
     finally:
