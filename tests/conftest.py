@@ -19,6 +19,7 @@ SLOW_TESTS = {
     "test_record.py::test_a_streamed_ride_needs_no_more_memory_when_it_is_longer",
     "test_record.py::test_an_interrupted_streamed_ride_leaves_no_debris",
     "test_record.py::test_a_streamed_tractor_ride_writes_the_same_files_as_one_held_in_memory",
+    "test_tractor_studies.py::test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step",
 }
 
 
