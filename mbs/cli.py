@@ -418,7 +418,9 @@ def main(argv=None) -> int:
         except StudyError as exc:
             # a study's cases failed on their input (a variant the flexible body cannot carry, say): that
             # input's one line, and where the finished cases are kept; a failure of the code keeps its traceback
-            if not isinstance(exc.__cause__, InputError) or output.received_signal() is not None:
+            if output.received_signal() is not None:
+                return _interrupted()
+            if not isinstance(exc.__cause__, InputError):
                 raise
             first = str(exc).splitlines()[0]
             print(f"mbs: error: {exc.__cause__} ({first.rstrip()})", file=sys.stderr)

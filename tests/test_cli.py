@@ -130,3 +130,24 @@ def test_a_study_failing_on_its_input_is_one_line_and_exit_2(tmp_path, capsys, m
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert "centre of mass cannot be reached" in err[0] and "tractor-flexible" in err[0] and "Traceback" not in err[0]
+
+
+def test_a_study_stopped_by_a_signal_is_an_interrupt_not_an_input_error(tmp_path, capsys, monkeypatch):
+    """The cases of an interrupted report fail too; with the signal received, the command says so and exits
+    128 + the signal's number, as any interrupted command does."""
+    import signal
+    import mbs.report
+    from mbs import output
+    from mbs.errors import InputError
+    from mbs.studies.runner import StudyError
+
+    def failing(*args, **kwargs):
+        try:
+            raise InputError("a case's input")
+        except InputError as exc:
+            raise StudyError("study 'x': 1 of 1 cases failed: a.", {"a": "tb"}, {}) from exc
+
+    monkeypatch.setattr(mbs.report, "build_report", failing)
+    monkeypatch.setattr(output, "received_signal", lambda: int(signal.SIGTERM))
+    assert main(["report", "--quick", "--out", str(tmp_path / "rep")]) == 128 + int(signal.SIGTERM)
+    assert "interrupted by SIGTERM" in capsys.readouterr().err
