@@ -13,13 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from mbs import models, runs
+from mbs.analysis.frequency import frequency_after_peak
 from mbs.errors import InputError
 from mbs.models import DATA_DIR
 from mbs.signals import Signals, write_signal_csv
 from mbs.studies.runner import Case, Study, source_fingerprint
 from validation import cases as C
 from validation import metrics, processing, readers, synthetic
-from mbs.analysis.frequency import frequency_after_peak
 from validation.events import passage_windows
 
 NAME = "validation"

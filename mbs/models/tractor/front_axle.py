@@ -14,8 +14,6 @@ Joint layouts (``front_axle.joint_layout``):
 
 from __future__ import annotations
 
-import numpy as np
-
 from mbs import force_elements as fe
 from mbs.bodies import cylinder_part, part, rod_part
 from mbs.models.tractor.tyres import radius_m, rim_mass_kg
@@ -34,14 +32,9 @@ def build(asm, p):
     asm.joint("front axle pendulum", "tractor body", "front axle body", [xf, 0.0, zp])
     k_roll = p["front_axle.pendulum_roll_stiffness_N_m_per_rad"]
     if k_roll > 0.0:    # a roll spring across the pendulum (stops, rubber, a locked axle); 0: the free pendulum
-        from exudyn.itemInterface import ObjectConnectorRigidBodySpringDamper
-        stiffness = np.zeros((6, 6))
-        stiffness[3, 3] = k_roll
-        pendulum_spring = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
-            name="front axle pendulum roll spring", stiffness=stiffness.tolist(), damping=np.zeros((6, 6)).tolist(),
-            markerNumbers=[asm.rigid_marker("tractor body", [xf, 0.0, zp]),
-                           asm.rigid_marker("front axle body", [xf, 0.0, zp])]))
-        el.add("front axle pendulum roll spring", "front axle", pendulum_spring)
+        fe.rigid_bushing(mbs, el, "front axle pendulum roll spring",
+                         [asm.rigid_marker("tractor body", [xf, 0.0, zp]), asm.rigid_marker("front axle body", [xf, 0.0, zp])],
+                         [0.0, 0.0, 0.0, k_roll, 0.0, 0.0], [0.0] * 6)
     k, d = p["front_axle.spring_stiffness_N_per_m"], p["front_axle.spring_damping_N_s_per_m"]
     layout = p["front_axle.joint_layout"]
     for side, s in (("left", 1.0), ("right", -1.0)):
