@@ -158,3 +158,34 @@ def test_a_window_that_is_not_a_free_decay_is_followed_and_flagged_growing():
         + np.exp(0.3 * t) * np.sin(2 * np.pi * 2.0 * t) + 1e-3 * np.sin(2 * np.pi * 30.0 * t) * np.exp(-t)
     r = frequency_after_peak(t, x)
     assert r["frequency_hz"] == pytest.approx(2.0, rel=0.02) and r["growing"] is True and r["energy_share"] > 0.5
+
+
+def test_a_peak_while_the_input_still_acts_is_flagged_and_the_free_ringing_after_it_is_estimated():
+    """A 2.5 Hz, 5 % oscillator on a base that climbs a 0.8 s half-sine bump (a tyre on an obstacle): the
+    largest peak comes while the bump is under it, so the window after the peak holds the forced climb and
+    the estimate follows that; from the bump's end on the record is a free decay at the oscillator's
+    damped frequency, which ``after_input`` recovers. The response is the exact solution of the linear
+    system (scipy's lsim on a fine grid), independent of the estimator."""
+    from scipy import signal as sps
+
+    from mbs.analysis.frequency import frequency_after_peak
+    fn, zeta, t_on, t_off = 2.5, 0.05, 0.5, 1.3
+    wn = 2 * np.pi * fn
+    t = np.arange(0.0, 4.5, 1e-3)
+    base = np.where((t >= t_on) & (t <= t_off), 0.12 * np.sin(np.pi * (t - t_on) / (t_off - t_on)), 0.0)
+    # absolute displacement of the mass: X/Y = (2 zeta wn s + wn^2) / (s^2 + 2 zeta wn s + wn^2)
+    _, x, _ = sps.lsim(([2 * zeta * wn, wn ** 2], [1.0, 2 * zeta * wn, wn ** 2]), base, t)
+    r = frequency_after_peak(t, x, 3.0, input_end_s=t_off)
+    assert t_on < r["t_peak_s"] < t_off
+    assert r["forced_s"] == pytest.approx(t_off - r["t_peak_s"], abs=1e-9)
+    free = r["after_input"]
+    assert free is not None and free["forced_s"] == 0.0
+    assert free["frequency_hz"] == pytest.approx(fn * np.sqrt(1 - zeta ** 2), rel=0.01)
+    assert free["damping_ratio"] == pytest.approx(zeta, abs=0.01)
+    assert abs(r["frequency_hz"] / free["frequency_hz"] - 1) > 0.2     # the forced window reads something else
+    # without the input's end (or with it before the peak) nothing changes
+    plain = frequency_after_peak(t, x, 3.0)
+    assert plain["forced_s"] == 0.0 and plain["after_input"] is None
+    assert plain["frequency_hz"] == r["frequency_hz"]
+    early = frequency_after_peak(t, x, 3.0, input_end_s=0.2)
+    assert early["forced_s"] == 0.0 and early["after_input"] is None

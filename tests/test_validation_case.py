@@ -144,3 +144,40 @@ def test_validation_imports_nothing_above_the_analysis_layer():
             assert not any(m.startswith(("mbs.runs", "mbs.studies", "mbs.report")) for m in mods), (f.name, mods)
             if isinstance(node, ast.ImportFrom) and node.module == "mbs":
                 assert not {"runs", "studies", "report"} & {a.name for a in node.names}, (f.name, mods)
+
+
+def test_table4_metric_flags_peaks_on_the_obstacle_and_reads_the_free_ringing_after_it():
+    """Known answer through the whole Table 4 chain (resampling, 30 Hz low-pass, passage windows) without
+    the model: on the tractor's bump track at 6 km/h each passage gets a forced climb while the contact
+    point is on the obstacle (small trapezoid 0.5 m, big 0.8 m long: 0.30 and 0.48 s, data/roads/bump_track.toml)
+    and then a free decay of its own frequency. The peak falls inside the climb for the big bump (a large
+    slow pulse) and after it for the small one (a small pulse)."""
+    from mbs.studies.validation_case import frequencies_after_passages
+    p = runs.params("tractor", {})
+    rd = runs.road("bump-track")
+    case = cases.load("bump-track")
+    v = 6.0 / 3.6
+    from mbs import models
+    ev = passage_windows(rd, p["body.wheelbase_m"], v, models.model_class("tractor")(p).x_front0_m(), case.pre_s,
+                         case.post_s)
+    assert [round(e.t_leave_s - e.t_contact_s, 6) for e in ev] == pytest.approx([0.5 / v, 0.5 / v, 0.8 / v, 0.8 / v])
+    free_hz = {"front axle, small": 2.2, "rear axle, small": 3.1, "front axle, big": 2.6, "rear axle, big": 1.8}
+    t = np.arange(0.0, 29.5, 1e-3)
+    y = np.zeros_like(t)
+    for e in ev:
+        big = "big" in e.label
+        on = (t >= e.t_contact_s) & (t <= e.t_leave_s)
+        y[on] += (8.0 if big else 0.5) * np.sin(np.pi * (t[on] - e.t_contact_s) / (e.t_leave_s - e.t_contact_s))
+        after = t > e.t_leave_s
+        f, zeta = free_hz[e.label], 0.08
+        wn = 2 * np.pi * f / np.sqrt(1 - zeta ** 2)
+        y[after] += 2.0 * np.exp(-zeta * wn * (t[after] - e.t_leave_s)) * np.sin(2 * np.pi * f * (t[after] - e.t_leave_s))
+    out = frequencies_after_passages(case, t, {"body_front_bushing_left_az_m_s2": y}, p, rd)["left cabin bushing"]
+    for label, f in free_hz.items():
+        r = out[label]
+        if "big" in label:
+            assert r["forced_s"] > 0.1, label
+            assert r["after_input"]["frequency_hz"] == pytest.approx(f, rel=0.02), label
+        else:
+            assert r["forced_s"] == 0.0 and r["after_input"] is None, label
+            assert r["frequency_hz"] == pytest.approx(f, rel=0.02), label

@@ -20,6 +20,7 @@ class Event:
     t_contact_s: float  # the contact point meets the obstacle
     t0_s: float
     t1_s: float
+    t_leave_s: float | None = None   # the contact point leaves it (the obstacle's input ends about here)
 
 
 def passage_windows(road, wheelbase_m: float, speed_m_s: float, x_front0_m: float, pre_s: float,
@@ -38,7 +39,8 @@ def passage_windows(road, wheelbase_m: float, speed_m_s: float, x_front0_m: floa
             if t0 >= t_max_s:
                 continue
             t1 = min(t1, t_max_s)
-        out.append(Event(f"{e['axle']} axle, {e['obstacle']}", e["axle"], e["obstacle"], e["t_start"], t0, t1))
+        out.append(Event(f"{e['axle']} axle, {e['obstacle']}", e["axle"], e["obstacle"], e["t_start"], t0, t1,
+                         e["t_end"]))
     if not out:
         raise InputError(f"road {getattr(road, 'name', road)!r}: no obstacle is reached within the run")
     return out

@@ -195,12 +195,14 @@ def _check_varies(t, x, label):
         )
 
 
-def _frequency(t, x, duration_s, label):
+def _frequency(t, x, duration_s, label, input_end_s=None):
     """Dominant frequency after the largest peak, with a user message when there is none to find."""
     try:
-        r = frequency_after_peak(t, x, duration_s)
-        return r["frequency_hz"], {k: r[k] for k in ("energy_share", "growing", "second", "comparable",
-                                                      "damping_ratio")}
+        r = frequency_after_peak(t, x, duration_s, input_end_s=input_end_s)
+        free = r["after_input"]
+        return r["frequency_hz"], {**{k: r[k] for k in ("energy_share", "growing", "second", "comparable",
+                                                         "damping_ratio", "forced_s")},
+                                   "after_input_hz": None if free is None else free["frequency_hz"]}
     except InputError as exc:
         reason = str(exc).split(": ", 1)[-1].replace(" (or give a higher order)", "")
         raise InputError(
@@ -220,6 +222,7 @@ def compare(
     nrmse_norm: str = "range",
     iso_dtw_max_samples: int | None = _iso.DTW_MAX_SAMPLES,
     labels: tuple[str, str] = ("measured", "simulated"),
+    input_end_s: float | None = None,
 ) -> dict:
     """All metrics of a simulated against a measured curve on one uniform time base.
 
@@ -228,11 +231,15 @@ def compare(
                            frequency (default: to the end of the window)
     frequency            : False skips the frequency estimate (the three frequency keys are None)
     labels               : names of the two curves in messages, e.g. ``("m.csv:seat_az_m_s2", ...)``
+    input_end_s          : when the window's input ends (the axle leaves the obstacle): a curve whose largest
+                           peak comes earlier is flagged ``forced`` (its window after the peak is not a free
+                           decay), and ``after_input_hz`` gives its free ringing after that time
 
     Keys: r (paper's R, fraction), peak_correlation_pct, peak_time_shift_s, frequency_exp_hz,
     frequency_sim_hz (damped frequency f_d of the oscillation after the largest peak, matrix
     pencil), frequency_correlation_pct, frequency_after_peak (per curve the followed oscillation's energy
-    share, the second one, and ``comparable`` when the window holds two of similar weight:
+    share, the second one, ``comparable`` when the window holds two of similar weight, ``forced`` when a
+    curve's peak comes before ``input_end_s``:
     :func:`mbs.analysis.frequency.frequency_after_peak`), sprague_geers {m, p, c}, russell {m, p, c}, theil_u, nrmse
     (RMSE / range of the measured curve unless ``nrmse_norm``), iso18571 {corridor, phase,
     magnitude, slope, rating, grade} (measured = test T, simulated = CAE C).
@@ -253,10 +260,11 @@ def compare(
     _check_varies(t, c, labels[1])
     peak = peak_correlation(t, m, c)
     if frequency:
-        fe, de = _frequency(t, m, frequency_duration_s, labels[0])
-        fsim, ds = _frequency(t, c, frequency_duration_s, labels[1])
+        fe, de = _frequency(t, m, frequency_duration_s, labels[0], input_end_s)
+        fsim, ds = _frequency(t, c, frequency_duration_s, labels[1], input_end_s)
         fcorr = frequency_correlation_pct(fe, fsim)
-        fdetail = {"measured": de, "simulated": ds, "comparable": de["comparable"] or ds["comparable"]}
+        fdetail = {"measured": de, "simulated": ds, "comparable": de["comparable"] or ds["comparable"],
+                   "forced": bool(de["forced_s"] > 0 or ds["forced_s"] > 0)}
     else:
         fe = fsim = fcorr = fdetail = None
     iso = _iso.iso18571_rating(dt, m, c, dtw_max_samples=iso_dtw_max_samples)

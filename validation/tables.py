@@ -63,7 +63,8 @@ def paper_tables(results: dict) -> list[Table]:
                ["location"] + [f"{e}: corr. [%]" for e in events] + [f"{e}: shift [s]" for e in events], [])
     t4 = Table("table4_frequency", "Frequency after the peak, exp / sim [Hz] and correlation [%] (paper Table 4; "
                "* the window after the peak holds a second oscillation with at least half the energy of the "
-               "followed one)",
+               "followed one; + a curve's largest peak comes while the axle is still on the obstacle, so its "
+               "window after the peak starts with the forced response)",
                ["location"] + [f"{e}: exp / sim [Hz]" for e in events] + [f"{e}: corr. [%]" for e in events], [])
     t5 = Table("table5_r", "R over each passage and over the whole run [%] (paper Table 5)",
                ["location"] + events + ["whole run"], [])
@@ -77,7 +78,8 @@ def paper_tables(results: dict) -> list[Table]:
         for e in events:
             m = per_event[e]
             fe, fs = m["frequency_exp_hz"], m["frequency_sim_hz"]
-            two = "*" if (m.get("frequency_after_peak") or {}).get("comparable") else ""
+            fd = m.get("frequency_after_peak") or {}
+            two = ("*" if fd.get("comparable") else "") + ("+" if fd.get("forced") else "")
             freq.append(None if fe is None or fs is None else f"{fe:.2f} / {fs:.2f}{two}")
         t4.rows.append([ch] + freq + [per_event[e]["frequency_correlation_pct"] for e in events])
         t5.rows.append([ch] + [100 * per_event[e]["r"] for e in events] + [100 * whole[ch]["r"]])

@@ -253,7 +253,8 @@ def fft_peak_frequency(
 COMPARABLE_RATIO = 0.5   # a second oscillation with at least half the dominant one's energy is comparable
 
 
-def frequency_after_peak(t, x, duration_s: float | None = None, **pencil_options) -> dict:
+def frequency_after_peak(t, x, duration_s: float | None = None, *, input_end_s: float | None = None,
+                         **pencil_options) -> dict:
     """The oscillation the estimate follows after the largest peak: the dominant mode in the window.
 
     Every pole pair the matrix pencil fits in the window from the largest peak on (``duration_s`` long, or
@@ -267,11 +268,27 @@ def frequency_after_peak(t, x, duration_s: float | None = None, **pencil_options
     energy: then the window holds two oscillations of similar weight and a frequency comparison between two
     records may compare different ones (look at both, or shorten the window).
 
+    ``input_end_s``: when the input that caused the peak stops (a tyre leaves its obstacle). A peak before
+    that time starts no free decay: the window then holds the forced response for ``forced_s`` seconds, and
+    the fit follows whatever best describes that forced part. The result then also carries ``after_input``,
+    the same estimate on the record from ``input_end_s`` to the end of the window after the peak (the free
+    ringing; None when fewer than 8 samples remain), so a comparison can say which of the two it reads.
+
     Returns dict(frequency_hz = f_d of the followed oscillation, damping_ratio, natural_frequency_hz,
     energy_share, growing, second, comparable, compared, fft_frequency_hz (model-free cross-check), t_peak_s,
-    duration_s, pencil = the full matrix_pencil result).
+    duration_s, forced_s (0 without ``input_end_s`` or when the peak comes after it), after_input,
+    pencil = the full matrix_pencil result).
     """
     ts, xs = oscillation_after_peak(t, x, duration_s)
+    forced_s = 0.0 if input_end_s is None else max(0.0, float(input_end_s) - float(ts[0]))
+    after_input = None
+    if forced_s > 0.0:
+        free = ts >= float(input_end_s)
+        if np.count_nonzero(free) >= 8 and forced_s < float(ts[-1] - ts[0]):
+            try:
+                after_input = frequency_after_peak(ts[free], xs[free], **pencil_options)
+            except InputError:       # the free part holds no oscillation the pencil can fit
+                after_input = None
     mp = matrix_pencil(ts, xs, **pencil_options)
     ff = fft_peak_frequency(ts, xs)
     # every fitted oscillation counts, decaying or not: a window that does not start a free decay (a second
@@ -300,5 +317,7 @@ def frequency_after_peak(t, x, duration_s: float | None = None, **pencil_options
         "fft_frequency_hz": ff["frequency_hz"],
         "t_peak_s": float(ts[0]),
         "duration_s": float(ts[-1] - ts[0]),
+        "forced_s": forced_s,
+        "after_input": after_input,
         "pencil": mp,
     }

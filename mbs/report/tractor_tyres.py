@@ -66,8 +66,10 @@ def spectra_figure(out: Path, r: dict) -> str:
 def table4(out: Path, r: dict) -> str:
     """The frequency after each passage's peak (paper Table 4) of every tyre model beside the paper's
     simulated (Adams) and measured values; '*' marks a window holding a second oscillation of comparable
-    weight, where the estimate may follow either."""
+    weight, where the estimate may follow either; '+' a peak while the axle is still on the obstacle, with
+    the free ringing after the axle left beside it (counted separately)."""
     rows, hits = [], {tm: [0, 0] for tm in TT.TYRE_MODELS}
+    free_hits = {tm: 0 for tm in TT.TYRE_MODELS}
     for loc in paper_table4():
         for passage, f_sim in loc["sim_Hz"].items():
             row = [loc["location"], passage, loc["exp_Hz"][passage], f_sim]
@@ -79,16 +81,27 @@ def table4(out: Path, r: dict) -> str:
                 f = est["frequency_hz"]
                 hits[tm][1] += 1
                 hits[tm][0] += abs(f - f_sim) <= FREQUENCY_TOLERANCE * f_sim
-                row.append(f"{f:.2f}{'*' if est['comparable'] else ''} ({100 * (f / f_sim - 1):+.0f} %)")
+                cell = f"{f:.2f}{'*' if est['comparable'] else ''} ({100 * (f / f_sim - 1):+.0f} %)"
+                free = est.get("after_input_hz") if est.get("forced_s", 0.0) > 0 else None
+                if free is not None:
+                    cell = f"{f:.2f}+ ({100 * (f / f_sim - 1):+.0f} %); free {free:.2f} ({100 * (free / f_sim - 1):+.0f} %)"
+                f_free = f if free is None else free
+                free_hits[tm] += abs(f_free - f_sim) <= FREQUENCY_TOLERANCE * f_sim
+                row.append(cell)
             rows.append(row)
     header = ["location", "passage", "paper measured [Hz]", "paper simulated [Hz]"] + [
         f"{tm} [Hz] (vs paper simulated)" for tm in TT.TYRE_MODELS]
     style.write_csv(out / "tractor_tyre_models_table4.csv", header, [[str(c) for c in row] for row in rows])
     count = ", ".join(f"{tm} {h} of {n}" for tm, (h, n) in hits.items())
+    count_free = ", ".join(f"{tm} {free_hits[tm]}" for tm in TT.TYRE_MODELS)
     return (style.markdown_table(header, rows) + "\n\n"
             f"Within {100 * FREQUENCY_TOLERANCE:g} % of the paper's simulated frequency: {count}. The frequency is the "
             "damped frequency of the oscillation with the most energy in the 2.5 s after the passage's largest peak "
             "(matrix pencil; docs/validation.md), on the validation case's processing (500 Hz, 30 Hz low-pass). "
+            "'+': that peak comes while the axle's contact point is still on the obstacle, so the window starts "
+            "with the forced climb, not a free decay; 'free' is the same estimate from the moment the contact point "
+            f"leaves the obstacle. Counting the free ringing where the peak is forced: {count_free} within "
+            f"{100 * FREQUENCY_TOLERANCE:g} %. "
             "Why the enveloped tyre rings at about twice the paper's frequency after the big bump's front passage "
             "(its contact pinned to the road, switched in a test): docs/tyres.md.")
 

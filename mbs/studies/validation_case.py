@@ -36,10 +36,10 @@ def simulate(case: C.Case, overrides=None):
     return res, p, rd
 
 
-def _compare(t, m, s, window, post_s):
+def _compare(t, m, s, window, post_s, input_end_s=None):
     """All metrics; the frequency is left out (None, with the reason) when a window holds no oscillation."""
     try:
-        return metrics.compare(t, m, s, window, frequency_duration_s=post_s)
+        return metrics.compare(t, m, s, window, frequency_duration_s=post_s, input_end_s=input_end_s)
     except InputError as exc:
         out = metrics.compare(t, m, s, window, frequency=False)
         out["frequency_note"] = str(exc)
@@ -63,7 +63,9 @@ def _sim_name(case, measured_name):
 def frequencies_after_passages(case: C.Case | str, time_s, channels: dict, params, road) -> dict:
     """The frequency after the largest peak of each passage window (paper Table 4) of a simulated run alone,
     processed and windowed as :func:`run_validation` does: ``{label: {passage: frequency_after_peak result}}``
-    for each of the case's channels found in ``channels``; a window without an oscillation gives None."""
+    for each of the case's channels found in ``channels``; a window without an oscillation gives None.
+    Each passage's input ends when the axle's contact point leaves the obstacle: a peak before that is
+    flagged (``forced_s`` > 0) and ``after_input`` holds the estimate of the free ringing after it."""
     case = C.load(case) if isinstance(case, str) else case
     chain = chain_for(case)
     events = _passages(case, params, road, float(np.asarray(time_s)[-1]))
@@ -77,7 +79,7 @@ def frequencies_after_passages(case: C.Case | str, time_s, channels: dict, param
         for e in events:
             sel = (t >= e.t0_s) & (t <= e.t1_s)
             try:
-                out[ch.label][e.label] = frequency_after_peak(t[sel], y[sel], case.post_s)
+                out[ch.label][e.label] = frequency_after_peak(t[sel], y[sel], case.post_s, input_end_s=e.t_leave_s)
             except InputError:
                 out[ch.label][e.label] = None
     return out
@@ -126,7 +128,7 @@ def run_validation(case: C.Case | str, measured_path, overrides=None) -> dict:
         _, a_sim = chain.apply(t, a_sim)
         out["curves"][ch.label] = (t, a_exp, a_sim)
         out["windows"][ch.label] = {e.label: _compare(t, a_exp, a_sim, (max(e.t0_s, t[0]), min(e.t1_s, t[-1])),
-                                                      case.post_s) for e in events}
+                                                      case.post_s, e.t_leave_s) for e in events}
         out["whole"][ch.label] = _compare(t, a_exp, a_sim, None, None)
     return out
 
