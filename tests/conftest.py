@@ -15,6 +15,7 @@ SLOW_TESTS = {
     "test_tractor_studies.py::test_ride_window_is_the_time_on_the_track",
     "test_tractor_rigid_ring.py::test_contact_stiffness_ratios_act_on_the_rigid_ring_as_on_the_enveloped_tyre",
     "test_seat_choice.py::test_a_seat_stiff_enough_for_table6_would_amplify_where_the_paper_says_the_seat_isolates",
+    "test_seat_choice.py::test_the_cushion_table_follows_its_formula_finely_enough_not_to_make_high_frequencies",
     "test_tractor_rigid_ring.py::test_bump_track_peaks_and_ringing_come_down_with_the_slip_law_not_the_belt",
     "test_record.py::test_a_streamed_ride_needs_no_more_memory_when_it_is_longer",
     "test_record.py::test_an_interrupted_streamed_ride_leaves_no_debris",
