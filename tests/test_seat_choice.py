@@ -16,17 +16,21 @@ from mbs.curves import read_curve
 from mbs.studies import tractor_rides as TR
 
 
-def increments(overrides: dict, bands_hz, whole_track: bool = False) -> list[float]:
-    """Cabin floor -> seat level increments [dB] in the bands ``bands_hz`` on the rough track (its first
-    part unless ``whole_track``)."""
+def increments(overrides: dict, bands_hz, whole_track: bool = False,
+               pairs=(("cabin_floor", "seat"),)) -> list[float]:
+    """Level increments [dB] from the first to the second channel of each of ``pairs`` (default cabin floor
+    -> seat) in the bands ``bands_hz`` on the rough track (its first part unless ``whole_track``)."""
     case = dict(id="rough", study="ISO 5008 rough", road="iso5008-rough", speed_km_h=5.0, run_out_s=2.0,
                 overrides=overrides)
     if not whole_track:
         case["quick_track_s"] = TR.QUICK_TRACK_S
     r = TR.run_case(case)
-    inc = bands.level_increment(r["cabin_floor_band_level_dB"], r["seat_band_level_dB"])
     nominal = np.asarray(r["band_nominal_Hz"])
-    return [float(inc[int(np.flatnonzero(nominal == b)[0])]) for b in bands_hz]
+    out = []
+    for first, second in pairs:
+        inc = bands.level_increment(r[f"{first}_band_level_dB"], r[f"{second}_band_level_dB"])
+        out += [float(inc[int(np.flatnonzero(nominal == b)[0])]) for b in bands_hz]
+    return out
 
 
 def increment_at(stiffness_factor: float, band_hz: float) -> float:
@@ -44,24 +48,52 @@ def test_a_seat_stiff_enough_for_table6_would_amplify_where_the_paper_says_the_s
     assert stiff > 2.0
 
 
-def test_the_cushion_table_follows_its_formula_finely_enough_not_to_make_high_frequencies(tmp_path):
+def _formula_table(path, k0, d1, lo, hi, step, tension=True):
+    """F = k0 d (1 + (d/d1)^2) (the header formula of the two curve files) at ``step`` rows as a curve file."""
+    d = np.round(np.arange(lo, hi + 1e-12, step), 7)
+    rows = ([] if tension else [(-0.02, 0.0), (-0.01, 0.0)]) + [(float(x), float(k0 * x * (1 + (x / d1) ** 2))) for x in d]
+    path.write_text(f"# the formula at {step * 1000:g} mm rows\ndeflection_m,force_N\n"
+                    + "".join(f"{x!r},{f!r}\n" for x, f in rows))
+    return str(path)
+
+
+CUSHION = (40e3, 0.015, 0.0, 0.04)          # k0 [N/m], d1 [m], range [m]: data/curves/seat_cushion.csv
+BUSHING = (0.9e6, 0.003, -0.008, 0.008)     # data/curves/front_cabin_bushing_axial.csv
+
+
+def test_the_curve_tables_follow_their_formulas():
+    p = models.load_params("tractor")
+    for key, (k0, d1, lo, hi), tol_N in (("seat.cushion_curve", CUSHION, 0.1), ("front_bushing.axial_curve", BUSHING, 6.0)):
+        curve = read_curve(p[key])
+        x = np.linspace(lo, hi, 20001)
+        assert np.max(np.abs(curve(x) - k0 * x * (1 + (x / d1) ** 2))) < tol_N, key    # F'' h^2 / 8 at the end
+
+
+def test_the_cushion_table_is_fine_enough_not_to_make_high_frequencies(tmp_path):
     """With its old 5 mm rows the cushion table's stiffness jumped at every row (linear interpolation of
     F = k0 d (1 + (d/d1)^2)), and the driver's motion (about +-6 mm around the 10.7 mm static compression)
     crossed two of them: the seat then raised the 31.5-40 Hz bands over the cabin floor's. Switched: the
-    same formula at the old 5 mm rows against the shipped 0.5 mm table, whole rough track."""
-    p = models.load_params("tractor")
-    shipped_curve = read_curve(p["seat.cushion_curve"])
-    k0, d1 = 40e3, 0.015                                   # the file's header
-    x = np.linspace(0.0, float(shipped_curve.x[-1]), 2001)
-    assert np.max(np.abs(shipped_curve(x) - k0 * x * (1 + (x / d1) ** 2))) < 1.5      # N, F'' h^2 / 8 at 40 mm
-    coarse = tmp_path / "seat_cushion_5mm.csv"
-    rows = [(-0.02, 0.0), (-0.01, 0.0)] + [(float(d), float(k0 * d * (1 + (d / d1) ** 2))) for d in np.arange(0.0, 0.0401, 0.005)]
-    coarse.write_text("# the cushion's formula at 5 mm rows\ndeflection_m,force_N\n"
-                      + "".join(f"{d!r},{f!r}\n" for d, f in rows))
+    same formula at the old 5 mm rows against the shipped 0.1 mm table, whole rough track."""
     high = (31.5, 40.0)
-    five_mm = increments({"seat.cushion_curve": str(coarse)}, high, whole_track=True)
+    five_mm = increments({"seat.cushion_curve": _formula_table(tmp_path / "c.csv", *CUSHION, 0.005, tension=False)},
+                         high, whole_track=True)
     shipped = increments({}, high, whole_track=True)
-    # measured: +4.1 / +5.6 dB with 5 mm rows, -2.6 / -9.4 dB with 0.5 mm rows; linear about the static
-    # compression with the same tangent (no knots, no progressivity): -8.6 / -11.1 dB
+    # measured: +4.1 / +5.6 dB with 5 mm rows, -2.6 / -9.5 dB shipped; linear about the static compression with
+    # the same tangent (no rows to cross, no progressivity): -8.6 / -11.1 dB
     assert min(five_mm) > 1.0
     assert max(shipped) < -1.0
+
+
+def test_the_curve_tables_are_converged_to_125_hz(tmp_path):
+    """Halving the rows of both tables (0.05 mm) moves no cabin floor -> seat or body -> cabin (left front
+    bushing) band to 100 Hz by more than 0.2 dB, and the 125 Hz bands by less than 0.6 dB (measured: 0.53 dB
+    at the seat's 125 Hz band, where the seat is 20 dB below the cabin floor, at most 0.13 dB elsewhere). With
+    the old rows (cushion 5 mm, bushing 0.5 mm) those bands moved by up to 7 dB."""
+    nominal = [4.0, 5.0, 6.3, 8.0, 10.0, 12.5, 16.0, 20.0, 25.0, 31.5, 40.0, 50.0, 63.0, 80.0, 100.0, 125.0]
+    fine = {"seat.cushion_curve": _formula_table(tmp_path / "c.csv", *CUSHION, 0.00005, tension=False),
+            "front_bushing.axial_curve": _formula_table(tmp_path / "b.csv", *BUSHING, 0.00005)}
+    pairs = (("cabin_floor", "seat"), ("body_front_bushing_left", "cabin_front_bushing_left"))
+    a, b = (np.reshape(increments(ov, nominal, whole_track=True, pairs=pairs), (len(pairs), -1)) for ov in ({}, fine))
+    moved = np.abs(a - b)
+    assert np.max(moved[:, :-1]) < 0.2
+    assert np.max(moved[:, -1]) < 0.6
