@@ -74,6 +74,21 @@ def test_example_file_is_what_the_documented_procedure_makes(tmp_path):
         assert np.allclose(shipped[name], x, rtol=1e-8, atol=1e-10), name
 
 
+def test_tractor_example_file_is_what_the_documented_procedure_makes_with_the_model_as_it_is_now():
+    """The tractor's SYNTHETIC bump-track record is the known answer of a calibration case (data/calibration/
+    tractor_bump_track.toml). Made in session 2 and not remade after the model changed (tyres, cabin springs,
+    pitch inertia), it differed from what its recipe makes by up to 10.7 m/s2, and the recipe's own
+    parameters fitted it with R 0.51 / -0.05, worse than the defaults: the calibration could not recover them.
+    It must be remade (python -m mbs.studies.validation_case bump-track) whenever the model changes; the
+    tolerance is a hundredth of its 0.08 m/s2 sensor noise, above the solver's run-to-run differences."""
+    case = cases.load("bump-track")
+    shipped = read_signal_csv(DATA_DIR.parent / case.example_measured)
+    made = make_synthetic("bump-track")
+    assert np.allclose(shipped.time_s, made.time_s, rtol=0, atol=1e-12)
+    for name, x in made.channels.items():
+        assert np.max(np.abs(shipped[name] - x)) < 8e-4, name
+
+
 def test_validate_command_on_the_synthetic_example(tmp_path, capsys):
     out = tmp_path / "val"
     assert main(["validate", CASE, "--out", str(out), "--json"]) == 0
