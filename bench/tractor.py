@@ -3,15 +3,16 @@ as Python callbacks (the naive way) and as Exudyn's built-in linear elements (th
 ``--reference`` also every acceleration channel's peak of the compiled run against a 0.5 ms, relative
 tolerance 1e-8 reference in the same process.
 
-With ``--iso5008`` instead: the ISO 5008 rough-track ride of the spectrum studies (mbs/studies/tractor_rides.py,
-the whole ride window) at the study file's settings (data/studies/tractor_iso5008.toml) against the settings
-before session 6 (h = 1 ms, Newton relTol 1e-6, one lookup tree per profile table), run alternately in the
-same process (``--repeat`` pairs), with the real-time factors (wall and CPU time of the integration), their
-ratio and the largest band-level difference between the two; ``--reference`` adds a run at a quarter of the
-step and relTol 1e-8 and each setting's largest band-level error against it.
+With ``--iso5008`` instead: an ISO 5008 ride of the spectrum studies (mbs/studies/tractor_rides.py, the whole
+ride window; ``--track rough`` or ``smooth``) at the study file's settings (data/studies/tractor_iso5008.toml)
+against the settings before session 7 (h = 0.75 ms, Newton relTol 1e-4), run alternately in the same
+process (``--repeat`` pairs), with the real-time factors (wall time of the integration, as the ride summary's
+``real_time_factor``, and CPU time), their ratio, the largest band-level difference between the two and the
+seat's a_w, VDV and MTVV of each; ``--reference`` adds a run at 0.25 ms and relTol 1e-8 and each setting's
+largest band-level error against it (the 0.2 dB check of tests/test_tractor_studies.py, whole ride).
 
 Run: python bench/tractor.py [--duration S] [--reference]   (prints JSON; one process, single-threaded runs)
-     python bench/tractor.py --iso5008 [--repeat N] [--reference]
+     python bench/tractor.py --iso5008 [--track rough|smooth] [--repeat N] [--reference]
 """
 
 import argparse
@@ -29,21 +30,25 @@ def run(mode, duration):
     return runs.model("tractor", force_elements=mode).ride("bump-track", duration_s=duration).wall_time_s
 
 
-# the ISO 5008 spectrum rides before session 6: 1 ms, relTol 1e-6, one tree per profile table
-ISO_OLD = {"time_step_s": 0.001, "relative_tolerance": 1e-6, "bucket_points": None}
+# the ISO 5008 spectrum rides before session 7 (session 6: 0.75 ms, relTol 1e-4)
+ISO_OLD = {"time_step_s": 0.00075, "relative_tolerance": 1e-4}
+# the fine reference of the band-level check
+ISO_REFERENCE = {"time_step_s": 0.00025, "relative_tolerance": 1e-8}
 
 
-def iso_ride(step, tol, bucket_points):
-    """The rough ride of the spectrum study with these settings: (band levels, integration wall s, CPU s, T)."""
+def iso_ride(track, step, tol):
+    """The ``track`` ride of the spectrum study with these settings: (band levels, seat Wk metrics,
+    integration wall s, CPU s, T)."""
+    from mbs import comfort
     from mbs.comfort import bands
     from mbs.studies import tractor_rides as TR
     s = TR.settings()
-    case = next(c for c in TR.cases() if c["id"] == "rough")
+    case = next(c for c in TR.cases() if c["id"] == track)
     p = runs.params("tractor", {"ride.speed_km_h": case["speed_km_h"]})
     rd = runs.road(case["road"])
     window = TR.ride_window(p, rd.length_m, case["run_out_s"])
     m = runs.model("tractor", {"ride.speed_km_h": case["speed_km_h"], "solver.time_step_s": step,
-                               "solver.newton_relative_tolerance_ratio": tol}, tyre_bucket_points=bucket_points)
+                               "solver.newton_relative_tolerance_ratio": tol})
     system = m.build(rd, window[1])
     try:
         settings = m.solver_settings(window[1])
@@ -58,38 +63,43 @@ def iso_ride(step, tol, bucket_points):
     sel = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
     levels = {k: bands.band_spectrum(ch[f"{k}_az_m_s2"][sel], fs, s["comfort.f_min_Hz"], s["comfort.f_max_Hz"])["level_db"]
               for k in TR.SPECTRUM_CHANNELS}
-    return levels, w, c, window[1]
+    seat = comfort.evaluate(ch["seat_az_m_s2"][sel], fs, "Wk", remove_mean=True, label="seat")
+    metrics = {"aw_m_s2": seat["aw"], "vdv_m_s1_75": seat["vdv"], "mtvv_m_s2": seat["mtvv"]}
+    return levels, metrics, w, c, window[1]
 
 
-def iso5008(repeat: int, reference: bool) -> dict:
+def iso5008(track: str, repeat: int, reference: bool) -> dict:
     from mbs.studies import tractor_rides as TR
-    from mbs.tyres.exudyn_tyre import LOOKUP_BUCKET_POINTS
     s = TR.settings()
-    new = {"time_step_s": s["comfort.time_step_s"], "relative_tolerance": s["comfort.newton_relative_tolerance_ratio"],
-           "bucket_points": LOOKUP_BUCKET_POINTS}
+    new = {"time_step_s": s["comfort.time_step_s"], "relative_tolerance": s["comfort.newton_relative_tolerance_ratio"]}
     runs_ = {"old": [], "new": []}
     for _ in range(repeat):                      # alternately, so both see the same load
         for name, cfg in (("old", ISO_OLD), ("new", new)):
-            runs_[name].append(iso_ride(cfg["time_step_s"], cfg["relative_tolerance"], cfg["bucket_points"]))
-    T = runs_["new"][0][3]
-    best = {k: (min(r[1] for r in v), min(r[2] for r in v)) for k, v in runs_.items()}
+            runs_[name].append(iso_ride(track, cfg["time_step_s"], cfg["relative_tolerance"]))
+    T = runs_["new"][0][4]
+    best = {k: (min(r[2] for r in v), min(r[3] for r in v)) for k, v in runs_.items()}
     lv = {k: v[0][0] for k, v in runs_.items()}
-    out = {"model": "tractor", "road": s["rough.road"], "speed_km_h": s["rough.speed_km_h"], "simulated_s": T,
-           "old_settings": ISO_OLD, "new_settings": new, "pairs": repeat,
-           **{f"{k}_wall_s": [round(r[1], 3) for r in v] for k, v in runs_.items()},
+    seat = {k: v[0][1] for k, v in runs_.items()}
+    out = {"model": "tractor", "track": track, "road": s[f"{track}.road"], "speed_km_h": s[f"{track}.speed_km_h"],
+           "simulated_s": T, "old_settings": ISO_OLD, "new_settings": new, "pairs": repeat,
+           **{f"{k}_wall_s": [round(r[2], 3) for r in v] for k, v in runs_.items()},
+           **{f"{k}_cpu_s": [round(r[3], 3) for r in v] for k, v in runs_.items()},
            **{f"{k}_real_time_factor": round(T / best[k][0], 2) for k in runs_},
            **{f"{k}_cpu_real_time_factor": round(T / best[k][1], 2) for k in runs_},
-           "new_over_old_speed": round(best["old"][0] / best["new"][0], 2),
-           "new_over_old_speed_cpu": round(best["old"][1] / best["new"][1], 2),
+           "new_over_old_speed": round(best["old"][0] / best["new"][0], 3),
+           "new_over_old_speed_cpu": round(best["old"][1] / best["new"][1], 3),
            "max_band_level_difference_new_old_dB": round(max(float(np.max(np.abs(lv["new"][k] - lv["old"][k])))
-                                                             for k in lv["new"]), 4)}
+                                                             for k in lv["new"]), 4),
+           "seat_Wk_new_over_old_percent": {m: round(100 * (seat["new"][m] / seat["old"][m] - 1), 4)
+                                            for m in seat["new"]}}
     if reference:
-        ref = iso_ride(new["time_step_s"] / 4, 1e-8, LOOKUP_BUCKET_POINTS)[0]
-        out["reference"] = {"time_step_s": new["time_step_s"] / 4, "relative_tolerance": 1e-8}
+        ref, ref_seat = iso_ride(track, ISO_REFERENCE["time_step_s"], ISO_REFERENCE["relative_tolerance"])[:2]
+        out["reference"] = ISO_REFERENCE
         for k in lv:
             err = {ch: float(np.max(np.abs(lv[k][ch] - ref[ch]))) for ch in ref}
             worst = max(err, key=err.get)
             out[f"{k}_max_band_level_error_dB"] = {"value": round(err[worst], 3), "channel": worst}
+            out[f"{k}_seat_Wk_error_percent"] = {m: round(100 * (seat[k][m] / ref_seat[m] - 1), 4) for m in ref_seat}
     return out
 
 
@@ -97,11 +107,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--duration", type=float, default=29.5, help="simulated time (default: the whole track)")
     ap.add_argument("--reference", action="store_true", help="errors against a fine-step reference")
-    ap.add_argument("--iso5008", action="store_true", help="the ISO 5008 rough ride, new against old settings")
+    ap.add_argument("--iso5008", action="store_true", help="an ISO 5008 ride, new against old settings")
+    ap.add_argument("--track", choices=("rough", "smooth"), default="rough", help="--iso5008: the track (default rough)")
     ap.add_argument("--repeat", type=int, default=2, help="--iso5008: alternating pairs of runs (default 2)")
     a = ap.parse_args()
     if a.iso5008:
-        print(json.dumps(iso5008(a.repeat, a.reference), indent=2))
+        print(json.dumps(iso5008(a.track, a.repeat, a.reference), indent=2))
         return
     wall = {mode: run(mode, a.duration) for mode in ("symbolic", "linear", "python")}
     out = {"model": "tractor", "road": "bump-track", "speed_km_h": runs.params("tractor")["ride.speed_km_h"],

@@ -59,13 +59,17 @@ def test_study_cases_carry_the_report_overrides_under_their_own():
     assert R.study(True).name == "tractor-rides-quick" and R.study(False).name == "tractor-rides"
 
 
-def test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step(monkeypatch):
+@pytest.mark.parametrize("case_id", ["rough", "tyres-1bar"])
+def test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step(monkeypatch, case_id):
     """The ISO 5008 rides' step and Newton tolerance (data/studies/tractor_iso5008.toml) against the same
     rough-track stretch at a quarter of the step and a tight tolerance: every one-third-octave band of
-    every spectrum channel, up to the 125 Hz band, within 0.2 dB, and the seat a_w within 0.5 %."""
+    every spectrum channel, up to the 125 Hz band, within 0.2 dB, and the seat a_w within 0.5 %.
+    The default ride is where the step shows (the seat's 125 Hz band); the 1 bar tyres' ride is where the
+    Newton tolerance shows (its driver's upper bands are the lowest levels of all rides): session 6's
+    0.75 ms and relTol 1e-4 missed it by 0.24 dB on this stretch."""
     s = R.settings()
     assert s["comfort.f_max_Hz"] == 125.0
-    case = dict(next(c for c in R.cases() if c["id"] == "rough"), quick_track_s=5.0)
+    case = dict(next(c for c in R.cases() if c["id"] == case_id), quick_track_s=5.0)
     new = R.run_case(case)
     fine = dict(s, **{"comfort.time_step_s": s["comfort.time_step_s"] / 4,
                       "comfort.newton_relative_tolerance_ratio": 1e-8})
