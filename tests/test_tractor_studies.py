@@ -66,7 +66,8 @@ def test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_ste
     every spectrum channel, up to the 125 Hz band, within 0.2 dB, and the seat a_w within 0.5 %.
     The default ride is where the step shows (the seat's 125 Hz band); the 1 bar tyres' ride is where the
     Newton tolerance shows (its driver's upper bands are the lowest levels of all rides): session 6's
-    0.75 ms and relTol 1e-4 missed it by 0.24 dB on this stretch."""
+    0.75 ms and relTol 1e-4 missed it by 0.24 dB on this stretch, and since the cushion and bushing tables
+    have 0.1 mm rows a relTol of 3e-5 misses the driver's 50-125 Hz bands by up to 1.5 dB."""
     s = R.settings()
     assert s["comfort.f_max_Hz"] == 125.0
     case = dict(next(c for c in R.cases() if c["id"] == case_id), quick_track_s=5.0)
