@@ -44,8 +44,14 @@ def test_identifiability_of_known_jacobians():
     assert ("k", "k twin") == res.strongly_correlated()[0][:2]
 
 
+MAX_TARGET_DAMPING = 0.9    # the tractor with 1.3 x the seat damping has its seat-heave mode at zeta = 0.9999
+
+
 def _case_file(path, model, truth_overrides, keys, noise=None, seed=3, bounds=(0.5, 2.0), extra=""):
-    """A calibration case whose targets are the modes of ``model`` with ``truth_overrides``."""
+    """A calibration case whose targets are the modes of ``model`` with ``truth_overrides``, leaving out modes
+    damped at more than ``MAX_TARGET_DAMPING`` of critical: a test reports no such mode, and at zeta -> 1
+    (where the pair of roots meets) the damping's sensitivity to the parameters is unbounded, so noise on it
+    cannot be read through the linearised sigma."""
     base = models.load_params(model)
     ev = evaluate(model, truth_overrides)
     rng = np.random.default_rng(seed)
@@ -54,7 +60,7 @@ def _case_file(path, model, truth_overrides, keys, noise=None, seed=3, bounds=(0
     for k in keys:
         lines += ['[[parameter]]', f'key = "{k}"', f'lower = {base[k] * bounds[0]!r}', f'upper = {base[k] * bounds[1]!r}',
                   'scale = "log"', 'source = "test: half to twice the parameter file"', '']
-    for i, m in enumerate(ev["modes"]):
+    for i, m in enumerate(m for m in ev["modes"] if m["damping_ratio"] <= MAX_TARGET_DAMPING):
         shape = [f"{b} {a}" for b, ax in m["body_motion"].items() for a, v in ax.items() if v >= 0.15]
         f, z = m["frequency_hz"], m["damping_ratio"]
         if noise is not None:       # relative noise on frequency and damping
@@ -94,7 +100,7 @@ def test_calibrate_command_recovers_a_boom_suspension_and_writes_only_its_files(
 
 @pytest.mark.slow
 def test_six_tractor_parameters_from_noisy_synthetic_modes():
-    """Six known tractor parameters perturbed by 15-30 %, the 14 modes of the perturbed model as targets with
+    """Six known tractor parameters perturbed by 15-30 %, the perturbed model's modes (those under 0.9 of critical damping) as targets with
     noise of a fifth of their tolerance (1 % on frequency, 6 % on damping), calibration from the parameter file.
     A seventh free parameter, the seat's roll inertia, has no effect (the seat guide locks the rotation): it
     must come out not identifiable and stay at its guess, not be fitted."""
