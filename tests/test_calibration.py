@@ -100,8 +100,9 @@ def test_calibrate_command_recovers_a_boom_suspension_and_writes_only_its_files(
 
 @pytest.mark.slow
 def test_six_tractor_parameters_from_noisy_synthetic_modes():
-    """Six known tractor parameters perturbed by 15-30 %, the perturbed model's modes (those under 0.9 of critical damping) as targets with
-    noise of a fifth of their tolerance (1 % on frequency, 6 % on damping), calibration from the parameter file.
+    """Six known tractor parameters perturbed by 15-30 %, the perturbed model's modes (those under 0.9 of
+    critical damping) as targets with noise of a fifth of their tolerance (1 % on frequency, 6 % on damping),
+    calibration from the parameter file.
     A seventh free parameter, the seat's roll inertia, has no effect (the seat guide locks the rotation): it
     must come out not identifiable and stay at its guess, not be fitted."""
     import tempfile
