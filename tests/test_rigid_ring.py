@@ -31,6 +31,9 @@ SMALL_BUMP = (np.array([-50.0, 0.0, 0.15, 0.35, 0.5, 50.0]), np.array([0.0, 0.0,
 def _settings(h=1e-3, T=0.1, rho=0.8):
     s = solver.settings(time_step_s=h, end_time_s=T, spectral_radius=rho)
     s.staticSolver.newton.absoluteTolerance = 1e-6    # forces of 1e4 N: 1e-10 is below round-off
+    # the same in time: from a state at rest the residuals start near 1e-8 N and stall at a round-off
+    # floor of some 5e-10 N with the massless belt (whether that lands below 1e-10 is luck)
+    s.timeIntegration.newton.absoluteTolerance = 1e-6
     return s
 
 

@@ -245,37 +245,66 @@ class RadialSpringReference:
         C, nr, nG = q.shape
         span = float(Q.max()) - fill + 1.0
         off = (np.arange(C * nr).reshape(C, nr) * span)[:, :, None]
-        return dict(G=G, rel=rel, q=q.ravel(), Qflat=(Q + off).ravel(), off=off, sn=sn, nG=nG, C=C, nr=nr,
-                    base=(np.arange(C * nr).reshape(C, nr) * nG)[:, :, None])
+        base = np.arange(C * nr).reshape(C, nr) * nG
+        return dict(G=G, rel=rel, relflat=rel.ravel(), q=q.ravel(), Qflat=(Q + off).ravel(), off=off,
+                    off2=off[:, :, 0], sn=sn, nG=nG, C=C, nr=nr, base=base[:, :, None], base2=base)
 
-    def _fan_lengths(self, fan, zc):
-        """Ray lengths s (C, nr, K) of a precomputed fan for centre heights zc (C, K) (inf: no hit)."""
-        C, nr, nG, K = fan["C"], fan["nr"], fan["nG"], zc.shape[1]
-        # keys in ascending order (levels reversed: heavier levels sit lower) search faster
-        keys = (zc[:, None, ::-1] + fan["off"]).ravel()
-        j = np.searchsorted(fan["Qflat"], keys, side="left").reshape(C, nr, K)[:, :, ::-1] - fan["base"]
+    def _fan_hits(self, fan, cp, zc):
+        """Ray lengths s (P, nr) of a precomputed fan for P centre heights zc (P,) at the chunk's
+        positions cp (P,) (inf: no hit), and ds/dzc: between grid points the hit slides along a straight
+        piece of road (0 where the centre or a grid point is hit)."""
+        nG, nr = fan["nG"], fan["nr"]
+        base = fan["base2"][cp]                                   # (P, nr) row starts in Qflat
+        j = np.searchsorted(fan["Qflat"], (zc[:, None] + fan["off2"][cp]).ravel(), side="left")
+        j = j.reshape(len(cp), nr) - base
         miss = j >= nG
         jc = np.clip(j, 1, nG - 1)
-        jj = jc + fan["base"]
+        jj = jc + base
         q0, q1 = fan["q"][jj - 1], fan["q"][jj]
-        rel = fan["rel"]
-        ci = np.arange(C)[:, None, None]
-        r0, r1 = rel[ci, jc - 1], rel[ci, jc]
-        den = np.where(q1 > q0, q1 - q0, 1.0)
-        t = np.clip((zc[:, None, :] - q0) / den, 0.0, 1.0)
-        dist = np.where(r0 < 0.0, 0.0, r0 + (r1 - r0) * t)     # first valid grid point: the centre
+        rb = (cp * nG)[:, None] + jc                              # into rel (C, nG) flattened
+        r0, r1 = fan["relflat"][rb - 1], fan["relflat"][rb]
+        rise = q1 - q0
+        den = np.where(rise > 0.0, rise, 1.0)
+        t = (zc[:, None] - q0) / den
+        slides = (t > 0.0) & (t < 1.0) & (rise > 0.0) & (r0 >= 0.0) & (j > 0) & ~miss
+        dist = np.where(r0 < 0.0, 0.0, r0 + (r1 - r0) * np.clip(t, 0.0, 1.0))   # first grid point: the centre
         dist = np.where(j <= 0, 0.0, dist)
-        s = dist / fan["sn"][None, :, None]
-        return np.where(miss, np.inf, s)
+        sn = fan["sn"][None, :]
+        s = np.where(miss, np.inf, dist / sn)
+        return s, np.where(slides, (r1 - r0) / den, 0.0) / sn
+
+    def _spring_and_rate(self, d):
+        """:meth:`spring` and its slope df/dd (0 for d <= 0), with the segment found from the nodes'
+        quadratic spacing d_m = d_max (m / M)^2 instead of a search."""
+        dm, fm = self.spring_d, self.spring_f
+        M = len(dm) - 1
+        if not hasattr(self, "_spring_slope"):
+            self._spring_slope = np.diff(fm) / np.diff(dm)
+            self._quadratic_nodes = np.allclose(dm, dm[-1] * (np.arange(M + 1) / M) ** 2, rtol=1e-12, atol=0.0)
+        if self._quadratic_nodes:
+            i = np.clip((M * np.sqrt(np.maximum(d, 0.0) / dm[-1])).astype(np.intp), 0, M - 1)
+            # rounding at a node: one segment either way
+            i = np.clip(i - (d < dm[i]) + (d >= dm[np.minimum(i + 1, M)]) * (i < M - 1), 0, M - 1)
+        else:
+            i = np.clip(np.searchsorted(dm, d, side="right") - 1, 0, M - 1)
+        k = self._spring_slope[i]
+        pos = d > 0.0
+        return np.where(pos, fm[i] + k * (d - dm[i]), 0.0), np.where(pos, k, 0.0)
 
     def level_heights(self, xs, deflections_m, road_x, road_z, chunk: int = 16, tol_m: float = 1e-6):
         """Centre heights zc[k, i] at which the tyre at xs[i] carries the flat-ground load of level k,
         and the force direction slopes beta[k, i] = -F_x/F_z there (polyline roads: exact up to tol_m).
 
-        The ray hits come from :meth:`_fan` (one search per centre height), the heights of all levels
-        are solved together by the Illinois variant of regula falsi in the bracket
-        [z_min, z_max] + R - d_k over the window |x - xc| < R, which is guaranteed: a road everywhere
-        above z_min deflects every ray at least as much as flat ground at z_min."""
+        The ray hits come from :meth:`_fan` (one search per centre height).  Each height is solved by
+        Newton's method on F_z(zc) = F_k with the exact derivative (spring slopes times the rate at which
+        each ray's hit slides along the road), safeguarded by a bracket: [z_min, z_max] + R - d_k over
+        the window |x - xc| < R holds the solution (a road everywhere above z_min deflects every ray at
+        least as much as flat ground at z_min), the force falls monotonically with zc, so every
+        evaluation narrows the bracket, and a Newton step that leaves it or does not halve the last
+        step is replaced by regula falsi (bisection while an end is not evaluated).  A height is done
+        when its Newton step is below tol_m / 4 (quadratic convergence: its error is then well below
+        that); only the heights not yet done are evaluated again.  First guess: the previous chunk's
+        last two solutions extrapolated."""
         road_x, road_z = _road(road_x, road_z)
         xs = np.asarray(xs, float)
         Dk = np.asarray(deflections_m, float)
@@ -284,6 +313,7 @@ class RadialSpringReference:
         K, n = len(Dk), len(xs)
         zc_out = np.empty((K, n))
         beta_out = np.empty((K, n))
+        self.evaluations = 0                  # heights evaluated (benchmarks)
         # window extremes per position: nodes inside |x' - x| < R and the polyline at the window ends
         ends = np.interp(np.concatenate([xs - R, xs + R]), road_x, road_z).reshape(2, n)
         zmin, zmax = ends.min(axis=0), ends.max(axis=0)
@@ -295,6 +325,7 @@ class RadialSpringReference:
             zpad = np.append(road_z, road_z[-1])
             zmin[has] = np.minimum(zmin[has], np.minimum.reduceat(zpad, idx)[0::2])
             zmax[has] = np.maximum(zmax[has], np.maximum.reduceat(zpad, idx)[0::2])
+        xp = zp = None                        # previous chunk's last two positions and solutions
         for c0 in range(0, n, chunk):
             sl = slice(c0, min(n, c0 + chunk))
             x = xs[sl]
@@ -308,45 +339,71 @@ class RadialSpringReference:
             vert = np.flatnonzero(usable & (np.abs(self.sin) <= 1e-12))
             fans = [(self._fan(x, road_x, road_z, r, f), r) for r, f in ((fwd, True), (bwd, False)) if len(r)]
             z_at = np.interp(x, road_x, road_z)
+            # the C*K heights as flat arrays: position index cp, level index kp
+            cp, kp = np.divmod(np.arange(C * K), K)
+            F_target = Fk[kp]
 
-            def resultant(zc):
-                Fz = np.zeros((C, K))
-                Fx = np.zeros((C, K))
+            def resultant(a, zc):
+                """F_z, F_x and dF_z/dzc of the heights with flat indices a at centre heights zc."""
+                self.evaluations += len(a)
+                Fz = np.zeros(len(a))
+                Fx = np.zeros(len(a))
+                dF = np.zeros(len(a))
                 for fan, r in fans:
-                    d = R - self._fan_lengths(fan, zc)
-                    f = self.spring(d) * self.dtheta
-                    Fz += np.einsum("crk,r->ck", f, self.cos[r])
-                    Fx -= np.einsum("crk,r->ck", f, self.sin[r])
+                    s, ds = self._fan_hits(fan, cp[a], zc)
+                    f, fd = self._spring_and_rate(R - s)
+                    Fz += f @ (self.cos[r] * self.dtheta)
+                    Fx -= f @ (self.sin[r] * self.dtheta)
+                    dF -= (fd * ds) @ (self.cos[r] * self.dtheta)
                 for _ in vert:
-                    d = R - np.maximum(zc - z_at[:, None], 0.0)
-                    Fz += self.spring(d) * self.dtheta
-                return Fz, Fx
+                    f, fd = self._spring_and_rate(R - np.maximum(zc - z_at[cp[a]], 0.0))
+                    Fz += f * self.dtheta
+                    dF -= fd * (zc > z_at[cp[a]]) * self.dtheta
+                return Fz, Fx, dF
 
-            lo = zmin[sl][:, None] + R - Dk[None, :]      # F >= Fk here
-            hi = zmax[sl][:, None] + R - Dk[None, :]      # F <= Fk here
-            glo = resultant(lo)[0] - Fk
-            ghi = resultant(hi)[0] - Fk
-            side = np.zeros((C, K))
-            z = 0.5 * (lo + hi)
+            lo = (zmin[sl][:, None] + R - Dk[None, :]).ravel()      # F >= Fk here
+            hi = (zmax[sl][:, None] + R - Dk[None, :]).ravel()      # F <= Fk here
+            if zp is None:
+                guess = z_at[:, None] + R - Dk[None, :]            # flat road under the centre
+            elif xp[1] > xp[0]:
+                guess = zp[1] + (zp[1] - zp[0]) * ((x - xp[1]) / (xp[1] - xp[0]))[:, None]
+            else:
+                guess = np.broadcast_to(zp[1], (C, K))
+            z = np.clip(guess.ravel(), lo, hi)
+            glo = np.full(C * K, np.nan)           # residuals at the bracket ends (nan: not evaluated)
+            ghi = np.full(C * K, np.nan)
+            last = np.full(C * K, np.inf)
+            zf, Fzf, Fxf = np.empty(C * K), np.empty(C * K), np.empty(C * K)
+            a = np.arange(C * K)                   # heights not done
             for _ in range(100):
-                den = glo - ghi
-                z_new = np.where(den > 0, lo + (hi - lo) * glo / np.where(den > 0, den, 1.0), 0.5 * (lo + hi))
-                z_new = np.clip(z_new, lo, hi)
-                step = np.max(np.abs(z_new - z))
-                z = z_new
-                if step < tol_m or np.max(hi - lo) < tol_m:
+                Fz, Fx, dF = resultant(a, z[a])
+                za = z[a]
+                g = Fz - F_target[a]
+                up, down = g >= 0.0, g <= 0.0
+                lo[a], glo[a] = np.where(up, za, lo[a]), np.where(up, g, glo[a])
+                hi[a], ghi[a] = np.where(down, za, hi[a]), np.where(down, g, ghi[a])
+                newton = za - g / np.where(dF < 0.0, dF, -1.0)
+                step = np.abs(newton - za)
+                good = (dF < 0.0) & (newton >= lo[a]) & (newton <= hi[a]) & (step <= 0.5 * last[a])
+                den = glo[a] - ghi[a]
+                known = np.isfinite(den) & (den > 0.0)
+                lam = np.clip(np.where(known, glo[a] / np.where(known, den, 1.0), 0.5), 0.05, 0.95)
+                z_new = np.where(good, newton, lo[a] + lam * (hi[a] - lo[a]))
+                fin = (good & (step < 0.25 * tol_m)) | (hi[a] - lo[a] < 0.25 * tol_m)
+                f_idx = a[fin]
+                zf[f_idx], Fzf[f_idx], Fxf[f_idx] = za[fin], Fz[fin], Fx[fin]
+                last[a] = np.abs(z_new - za)
+                z[a] = z_new
+                a = a[~fin]
+                if a.size == 0:
                     break
-                gz = resultant(z)[0] - Fk
-                left = gz > 0     # still too much force: the solution is above z
-                # Illinois: halve the kept end's residual when the same end is kept twice in a row
-                glo = np.where(left, gz, np.where(side == 1, 0.5 * glo, glo))
-                ghi = np.where(left, np.where(side == -1, 0.5 * ghi, ghi), gz)
-                lo = np.where(left, z, lo)
-                hi = np.where(left, hi, z)
-                side = np.where(left, -1, 1)
-            Fz, Fx = resultant(z)
-            zc_out[:, sl] = z.T
-            beta_out[:, sl] = (-Fx / np.where(Fz > 0, Fz, 1.0)).T
+            else:
+                raise RuntimeError("level_heights: no convergence in 100 iterations")
+            zf, Fzf, Fxf = zf.reshape(C, K), Fzf.reshape(C, K), Fxf.reshape(C, K)
+            if C >= 2:
+                xp, zp = x[-2:], zf[-2:]
+            zc_out[:, sl] = zf.T
+            beta_out[:, sl] = (-Fxf / np.where(Fzf > 0, Fzf, 1.0)).T
         return zc_out, beta_out
 
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from mbs import disk_cache
 
-VERSION = 1    # bump when the effective-profile algorithm changes
+VERSION = 2    # bump when the effective-profile algorithm changes (2: Newton level solver)
 
 
 def directory() -> Path | None:
