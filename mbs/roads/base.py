@@ -104,7 +104,7 @@ class Road:
     meta : free-form parameters (class, seed, method, ...) for reports.
     profile_step_m : spacing at which an enveloping tyre solves its effective profile on this road, or
         None for the tyre file's own (fine, for steps and cleats). Sampled roads set it from their own
-        sampling: solving finer than the road is defined buys nothing and costs 1.5-2 ms a point.
+        sampling: solving finer than the road is defined buys nothing and costs about 0.6 ms a point.
     """
 
     profile_step_m: float | None = None

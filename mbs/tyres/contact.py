@@ -301,7 +301,8 @@ class RadialSpringReference:
         the window |x - xc| < R holds the solution (a road everywhere above z_min deflects every ray at
         least as much as flat ground at z_min), the force falls monotonically with zc, so every
         evaluation narrows the bracket, and a Newton step that leaves it or does not halve the last
-        step is replaced by regula falsi (bisection while an end is not evaluated).  A height is done
+        step is replaced by regula falsi (bisection while an end is not evaluated, and after a step that
+        was not Newton's, so the bracket at least halves every two such steps).  A height is done
         when its Newton step is below tol_m / 4 (quadratic convergence: its error is then well below
         that); only the heights not yet done are evaluated again.  First guess: the previous chunk's
         last two solutions extrapolated."""
@@ -373,6 +374,7 @@ class RadialSpringReference:
             glo = np.full(C * K, np.nan)           # residuals at the bracket ends (nan: not evaluated)
             ghi = np.full(C * K, np.nan)
             last = np.full(C * K, np.inf)
+            fell = np.zeros(C * K, bool)           # the last step was not Newton's
             zf, Fzf, Fxf = np.empty(C * K), np.empty(C * K), np.empty(C * K)
             a = np.arange(C * K)                   # heights not done
             for _ in range(100):
@@ -385,10 +387,12 @@ class RadialSpringReference:
                 newton = za - g / np.where(dF < 0.0, dF, -1.0)
                 step = np.abs(newton - za)
                 good = (dF < 0.0) & (newton >= lo[a]) & (newton <= hi[a]) & (step <= 0.5 * last[a])
+                # regula falsi can keep one end for many steps: after a fallback step the next is bisection
                 den = glo[a] - ghi[a]
-                known = np.isfinite(den) & (den > 0.0)
+                known = np.isfinite(den) & (den > 0.0) & ~fell[a]
                 lam = np.clip(np.where(known, glo[a] / np.where(known, den, 1.0), 0.5), 0.05, 0.95)
                 z_new = np.where(good, newton, lo[a] + lam * (hi[a] - lo[a]))
+                fell[a] = ~good
                 fin = (good & (step < 0.25 * tol_m)) | (hi[a] - lo[a] < 0.25 * tol_m)
                 f_idx = a[fin]
                 zf[f_idx], Fzf[f_idx], Fxf[f_idx] = za[fin], Fz[fin], Fx[fin]

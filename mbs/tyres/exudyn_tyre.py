@@ -183,7 +183,7 @@ class EnvelopedRadialTyre(Tyre):
     def road_profile(self, road, side="left", x_range=None, step_m: float | None = None) -> EffectiveProfile:
         """Effective profile of the road (track ``side``) over ``x_range``; ``step_m`` overrides the
         property file's ``contact.profile_step_m`` (a smooth road needs less than a step or a cleat).
-        Cost: about 1.5-2 ms per profile point near road features (flat stretches are free)."""
+        Cost: about 0.6 ms per profile point near road features (flat stretches are free)."""
         v = self.properties.values
         step = v["contact.profile_step_m"] if step_m is None else float(step_m)
         rx, rz = road_table(road, side, dx_m=min(0.005, step),

@@ -2,7 +2,7 @@
 
 An effective profile is a pure function of the tyre's radial-spring model (radius, vertical curve, rays),
 its deflection levels, the road polyline it rolls over and the solution grid; on a rough track it takes
-seconds to solve per tyre (1.5-2 ms a point). Every ride of a study on the same track with the same tyre
+a second or more to solve per tyre (about 0.6 ms a point). Every ride of a study on the same track with the same tyre
 reuses it. The key is a SHA-256 of all those inputs, so a changed tyre file or road can never hit a stale
 entry. Location: ``$TRACTOR_RIDE_CACHE`` or ``~/.cache/tractor-ride``; ``TRACTOR_RIDE_CACHE=off``
 disables it. A damaged entry is ignored and recomputed.
