@@ -76,7 +76,8 @@ def test_bump_track_peaks_and_ringing_come_down_with_the_slip_law_not_the_belt(t
     """Measured: cabin floor 22.0 (enveloped) against 13.4 m/s2 (rigid ring).  Switched: the belt at 1 %
     of its mass keeps 13.5; the slip stiffness x 1000 (tread pinned to the road as the enveloped tyre's
     contact springs are) brings 21.9 back.  The same switch moves paper Table 4's metric: after the big
-    bump's front passage the body at the left cabin bushing rings at 4.34 Hz on the enveloped tyre, 2.68 Hz
+    bump's front passage the body at the left cabin bushing rings at 4.34 Hz on the enveloped tyre (session 6;
+    4.76 Hz since the 0.1 mm cushion and bushing tables), 2.68 Hz
     on the rigid ring (paper's Adams model 2.56 Hz), 2.67 Hz with the light belt and 4.45 Hz pinned."""
     ch = ("cabin_floor_az_m_s2", "seat_az_m_s2")
     paper_sim_hz = 2.56      # data/paper_results/tractor.toml, Table 4, left cabin bushing, front axle, big

@@ -3,8 +3,8 @@ switched. Numbers measured on the shipped parameters (docs/tyres.md, "Effect on 
 
 - Rear axle over the big bump: the model's 1.40 Hz (paper's Adams model 2.49 Hz) is read from a window
   that is not a free decay: the largest peak comes while the rear tyres climb the bump. From the moment
-  their contact point leaves it, the same record rings at 2.48 Hz.
-- Front axle over the big bump: 4.34 Hz (paper 2.56 Hz) comes from the obstacle's force along the track
+  their contact point leaves it, the same record rings at 2.47 Hz.
+- Front axle over the big bump: 4.76 Hz (paper 2.56 Hz) comes from the obstacle's force along the track
   through the contact that is pinned to the road (the rigid ring's slip brings it to 2.68 Hz,
   tests/test_tractor_rigid_ring.py); with the effective profile's slope set to zero (no obstacle force
   along the track, the vertical input unchanged) it is 2.67 Hz.
@@ -41,7 +41,7 @@ def test_rear_big_bump_peak_comes_on_the_bump_and_the_free_ringing_after_it_is_t
     rear = shipped["rear axle, big"]
     assert rear["forced_s"] > 0.3                          # measured 0.57 s of the window still on the bump
     assert rear["frequency_hz"] < 0.7 * PAPER_SIM_HZ["rear axle, big"]          # measured 1.40 Hz
-    assert rear["after_input"]["frequency_hz"] == pytest.approx(PAPER_SIM_HZ["rear axle, big"], rel=0.10)  # 2.48
+    assert rear["after_input"]["frequency_hz"] == pytest.approx(PAPER_SIM_HZ["rear axle, big"], rel=0.10)  # 2.47
     # the small bump's passages and the front big one peak after the contact point left the obstacle
     for passage in ("front axle, small", "rear axle, small", "front axle, big"):
         assert shipped[passage]["forced_s"] == 0.0, passage
@@ -49,7 +49,7 @@ def test_rear_big_bump_peak_comes_on_the_bump_and_the_free_ringing_after_it_is_t
 
 def test_front_big_bump_ringing_is_the_obstacle_force_along_the_track(shipped, monkeypatch):
     front = shipped["front axle, big"]["frequency_hz"]
-    assert front > 1.5 * PAPER_SIM_HZ["front axle, big"]                       # measured 4.34 Hz
+    assert front > 1.5 * PAPER_SIM_HZ["front axle, big"]                       # measured 4.76 Hz (4.34 with session 6's 5 mm cushion table)
     road_profile = exudyn_tyre.EnvelopedRadialTyre.road_profile
 
     def level_force_direction(self, *args, **kwargs):      # the vertical input as it is, no slope
