@@ -24,6 +24,7 @@ SLOW_TESTS = {
     "test_tractor_studies.py::test_spectrum_ride_settings_keep_the_band_levels_within_0_2_dB_of_a_fine_step",
     "test_tractor_table4.py::test_rear_big_bump_peak_comes_on_the_bump_and_the_free_ringing_after_it_is_the_papers",
     "test_tractor_table4.py::test_front_big_bump_ringing_is_the_obstacle_force_along_the_track",
+    "test_tractor_table4.py::test_front_big_bump_ringing_needs_the_cabin_on_its_rear_stops_too",
     "test_tractor_table4.py::test_the_rigid_ring_peaks_on_the_rear_bump_too_and_the_point_follower_does_not",
     "test_validation_case.py::test_tractor_example_file_is_what_the_documented_procedure_makes_with_the_model_as_it_is_now",
 }

@@ -7,7 +7,8 @@ switched. Numbers measured on the shipped parameters (docs/tyres.md, "Effect on 
 - Front axle over the big bump: 4.76 Hz (paper 2.56 Hz) comes from the obstacle's force along the track
   through the contact that is pinned to the road (the rigid ring's slip brings it to 2.68 Hz,
   tests/test_tractor_rigid_ring.py); with the effective profile's slope set to zero (no obstacle force
-  along the track, the vertical input unchanged) it is 2.67 Hz.
+  along the track, the vertical input unchanged) it is 2.67 Hz; with the cabin's rear spring-damper stops
+  50 mm further out (the cabin reaches them on the big bump, push or no push) it is 2.56 Hz.
 - The rigid ring's rear big-bump peak is on the bump too (free ringing 2.46 Hz); the point follower's
   comes after its contact point left the bump (2.37 Hz).
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from mbs import models, runs
@@ -59,6 +61,27 @@ def test_front_big_bump_ringing_is_the_obstacle_force_along_the_track(shipped, m
     monkeypatch.setattr(exudyn_tyre.EnvelopedRadialTyre, "road_profile", level_force_direction)
     switched = _table4()
     assert switched["front axle, big"]["frequency_hz"] == pytest.approx(PAPER_SIM_HZ["front axle, big"], rel=0.10)  # 2.67
+
+
+def test_front_big_bump_ringing_needs_the_cabin_on_its_rear_stops_too(shipped, tmp_path):
+    """The cabin's rear spring-dampers have +-40 mm of free travel (data/curves/rear_spring_damper_stiffness.csv);
+    on the big bump the cabin moves -67 / +59 mm there, onto the stops, with the obstacle's push along the track
+    or without it (slope x 0: -69 / +57 mm). Switched: the same stops 50 mm further out (+-90 mm free travel)
+    and the front big-bump ringing is 2.56 Hz, the paper's: the 4.76 Hz needs the push and the stops together."""
+    from mbs.curves import read_curve
+    p = models.load_params("tractor")
+    curve = read_curve(p["rear_spring_damper.stiffness_curve"])
+    k0 = float(curve.slope(0.0)[0])
+    free, shift = 0.04, 0.05
+    d = np.round(np.arange(-0.14, 0.14001, 0.0025), 6)
+    stop = lambda x: curve(free + x)[0] - k0 * (free + x)          # noqa: E731  the stop's force beyond linear
+    f = [float(np.sign(x) * (k0 * abs(x) + (stop(abs(x) - free - shift) if abs(x) > free + shift else 0.0))) for x in d]
+    path = tmp_path / "rear_spring_damper_wide.csv"
+    path.write_text("# the shipped curve with its stops 50 mm further out\ndeflection_m,force_N\n"
+                    + "".join(f"{float(x)!r},{y!r}\n" for x, y in zip(d, f)))
+    wide = _table4({"rear_spring_damper.stiffness_curve": str(path)})["front axle, big"]["frequency_hz"]
+    assert shipped["front axle, big"]["frequency_hz"] > 1.5 * PAPER_SIM_HZ["front axle, big"]
+    assert wide == pytest.approx(PAPER_SIM_HZ["front axle, big"], rel=0.10)      # measured 2.56 Hz
 
 
 def test_the_rigid_ring_peaks_on_the_rear_bump_too_and_the_point_follower_does_not():
