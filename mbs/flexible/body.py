@@ -19,7 +19,7 @@ cost on a rigid body).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -200,12 +200,6 @@ def inertia_points(point, mass_kg: float, inertia_kg_m2):
     return np.array(x), np.array(m)
 
 
-def FFRFTermsCopy(t, **changes):
-    """A copy of FFRF terms with some fields replaced (the cached structure's terms stay as they are)."""
-    from mbs.flexible.ffrf import FFRFTerms
-    return FFRFTerms(**{**t.__dict__, **changes})
-
-
 class FlexibleBody:
     """A :class:`ReducedBody` in an Exudyn system: ``ObjectFFRFreducedOrder`` under gravity.
 
@@ -276,8 +270,8 @@ class FlexibleBody:
         cms = body.cms()
         if self._carried:       # more virtual nodes, carried rigidly by their attachment's interface
             rows = [self._rows(a, [x]) for a, x in self._carried]
-            cms = FFRFTermsCopy(cms, modeBasis=np.vstack([cms.modeBasis, *rows]),
-                                xRef=np.concatenate([cms.xRef, *[x - body.origin for _, x in self._carried]]))
+            cms = replace(cms, modeBasis=np.vstack([cms.modeBasis, *rows]),       # a copy: the cached terms stay
+                          xRef=np.concatenate([cms.xRef, *[x - body.origin for _, x in self._carried]]))
         if not self.lumped:
             return cms, body.frequencies_Hz
         pts, masses, rows, own = [], [], [], np.zeros((3, 3))

@@ -10,7 +10,7 @@ for 10 000 nodes); the test suite checks that both agree.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -96,7 +96,7 @@ def combined(a: FFRFTerms, b: FFRFTerms, extra_inertia=None) -> FFRFTerms:
     total = a.totalMass + b.totalMass
     add = ("massMatrixReduced", "stiffnessMatrixReduced", "inertiaLocal", "mPsiTildePsi", "mPsiTildePsiTilde",
            "mPhitTPsi", "mPhitTPsiTilde", "mXRefTildePsi", "mXRefTildePsiTilde")
-    out = FFRFTerms(**{**a.__dict__, **{k: getattr(a, k) + getattr(b, k) for k in add}})
+    out = replace(a, **{k: getattr(a, k) + getattr(b, k) for k in add})
     out.totalMass = total
     out.chiU = (a.totalMass * a.chiU + b.totalMass * b.chiU) / total
     if extra_inertia is not None:

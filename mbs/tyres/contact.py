@@ -123,6 +123,10 @@ class RadialSpringReference:
         self.curve_d = np.asarray(deflection_m, float)
         self.curve_F = np.asarray(force_N, float)
         self.spring_d, self.spring_f = calibrate_radial_springs(self.R, self.curve_d, self.curve_F)
+        self._spring_slope = np.diff(self.spring_f) / np.diff(self.spring_d)
+        M = len(self.spring_d) - 1     # the calibration's nodes are quadratically spaced: no search needed
+        self._quadratic_nodes = np.allclose(self.spring_d, self.spring_d[-1] * (np.arange(M + 1) / M) ** 2,
+                                            rtol=1e-12, atol=0.0)
         tm = math.radians(half_angle_deg)
         self.theta = np.linspace(-tm, tm, int(ray_count))
         self.dtheta = float(self.theta[1] - self.theta[0])
@@ -278,9 +282,6 @@ class RadialSpringReference:
         quadratic spacing d_m = d_max (m / M)^2 instead of a search."""
         dm, fm = self.spring_d, self.spring_f
         M = len(dm) - 1
-        if not hasattr(self, "_spring_slope"):
-            self._spring_slope = np.diff(fm) / np.diff(dm)
-            self._quadratic_nodes = np.allclose(dm, dm[-1] * (np.arange(M + 1) / M) ** 2, rtol=1e-12, atol=0.0)
         if self._quadratic_nodes:
             i = np.clip((M * np.sqrt(np.maximum(d, 0.0) / dm[-1])).astype(np.intp), 0, M - 1)
             # rounding at a node: one segment either way
