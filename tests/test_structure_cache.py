@@ -70,3 +70,46 @@ def test_the_key_covers_the_tractor_parameters_the_file_and_the_code(p):
     fp2 = FB.load_params(overrides={"mesh.element": "hex20"})
     assert ST.cache_key(p, FB.STRUCTURE.TRACTOR_KEYS, fp2, FB.__name__) != k
     assert ST.cache_key(p, FB.STRUCTURE.TRACTOR_KEYS, fp, None) != k       # the structure's own code counts
+
+
+def test_the_rigid_twin_needs_no_reduction_and_has_the_reduced_bodys_mass_properties(p, tmp_path, monkeypatch):
+    """The rigid twin's mass, centre of mass and inertia come from the mesh and the full mass matrix alone (a
+    reduction of the cabin costs 30-40 s) and equal those of the reduced body; its mass and centre of mass
+    are the rigid body's, which the non-structural masses are calibrated to."""
+    monkeypatch.setenv("TRACTOR_RIDE_CACHE", str(tmp_path))
+    s = FB.TractorBody()
+    fp = s.load_params(overrides=COARSE)
+
+    def no_reduction(*args, **kwargs):
+        raise AssertionError("the rigid twin ran a reduction")
+    with monkeypatch.context() as m:
+        m.setattr(ST, "craig_bampton", no_reduction)
+        twin = s.rigid_twin(p, fp)
+        assert FB.TractorBody().rigid_twin(p, fp)["mass_kg"] == twin["mass_kg"]     # a new process: from disk
+    body = s.build(p, fp)
+    assert twin["mass_kg"] == pytest.approx(body.mass_kg, rel=1e-12)
+    assert np.allclose(twin["com"], body.com, rtol=0, atol=1e-12)
+    assert np.allclose(twin["inertia_kg_m2"], body.inertia_kg_m2(), rtol=1e-12, atol=1e-9)
+    assert twin["mass_kg"] == pytest.approx(p["body.mass_kg"], rel=1e-9)
+    assert twin["com"][[0, 2]] == pytest.approx([p["body.cg_x_m"], p["body.cg_z_m"]], abs=1e-9)
+
+
+def _build_in_child(p, barrier, queue):
+    barrier.wait()                                  # both processes ask for the structure at the same moment
+    queue.put(_fresh(p).info["from_disk_cache"])
+
+
+def test_two_processes_asking_at_once_build_the_structure_once(p, tmp_path, monkeypatch):
+    """Two study workers that want the same structure: one builds it, the other waits and loads it."""
+    import multiprocessing as mp
+    monkeypatch.setenv("TRACTOR_RIDE_CACHE", str(tmp_path))
+    ctx = mp.get_context("fork")
+    barrier, queue = ctx.Barrier(2), ctx.Queue()
+    procs = [ctx.Process(target=_build_in_child, args=(p, barrier, queue)) for _ in range(2)]
+    for pr in procs:
+        pr.start()
+    flags = sorted(queue.get(timeout=120) for _ in procs)
+    for pr in procs:
+        pr.join(timeout=60)
+    assert flags == [False, True]                   # built once, loaded once
+    assert len(list((tmp_path / "structures").glob("*.pickle"))) == 1

@@ -158,14 +158,20 @@ def test_report_rejects_a_bad_set_before_any_run(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_study_cases_compare_against_the_rigid_twin_whatever_set_says():
+def test_study_cases_compare_against_the_rigid_twin_whatever_set_says(monkeypatch):
     from mbs.studies import tractor_flexible as S
     cs = {c["id"]: c for c in S.cases(quick=False, base={"body": "flexible"})}
     twin = cs["bump-rigid-twin"]["overrides"]
     assert twin["body.structure"] == twin["cabin.structure"] == "rigid-twin" and "body" not in twin
     assert cs["bump-flexible"]["overrides"]["body.structure"] == "flexible"
     default = S.default_modes_count()
-    assert f"bump-flexible-modes-{default}" not in cs            # that run is 'bump-flexible' itself
+    assert {f"bump-flexible-modes-{n}" for n in S.settings()["convergence.modes_counts"]} <= set(cs)
+    # the default body's own count is not run again: its case refers to 'bump-flexible' (decided in the
+    # worker, where the structure is built anyway; here a ride would fail the test)
+    same = dict(cs["bump-flexible-modes-4"], modes_count=default, id=f"bump-flexible-modes-{default}")
+    import mbs.runs
+    monkeypatch.setattr(mbs.runs, "ride", lambda *a, **k: pytest.fail("ran the default's count again"))
+    assert S.run_case(same) == {"id": same["id"], "same_as": "bump-flexible"}
     assert {c["kind"] for c in cs.values()} == {"modal", "bump", "validation", "iso5008"}
     quick = {c["id"] for c in S.cases(quick=True)}
     assert quick == {"modal-rigid", "modal-rigid-twin", "modal-flexible", "bump-rigid-twin", "bump-flexible"}

@@ -32,6 +32,19 @@ from mbs.flexible.reduction import Attachment, Interface, Reduction, fem_interfa
 FRAME_BODY_MASS_KG = 0.1        # the light body locked to the floating frame (0.003 % of the tractor body)
 
 
+def rigid_body_properties(M, nodes_xyz) -> dict:
+    """{'mass_kg', 'com', 'inertia_kg_m2'} of a structure with the consistent mass matrix ``M`` (3 dofs per
+    node, x y z) and nodes ``nodes_xyz``: what a rigid body with the structure's mass distribution has. The
+    rigid twin uses this without a reduction, the reduced body with one: the same numbers."""
+    from mbs.flexible.reduction import rigid_body_modes
+    one = np.zeros(M.shape[0])
+    one[0::3] = 1.0
+    m = np.asarray(M.sum(axis=1)).ravel()[0::3]          # translational mass per node (rows of M, x-dofs)
+    com = (m[:, None] * nodes_xyz).sum(axis=0) / m.sum()
+    R = rigid_body_modes(nodes_xyz, com)
+    return {"mass_kg": float(one @ (M @ one)), "com": com, "inertia_kg_m2": (R.T @ (M @ R))[3:, 3:]}
+
+
 @dataclass
 class ReducedBody:
     name: str
@@ -80,14 +93,7 @@ class ReducedBody:
     def mass_properties(self) -> dict:
         """Mass, centre of mass and inertia tensor about it from the consistent mass matrix, computed once."""
         if self._props is None:
-            from mbs.flexible.reduction import rigid_body_modes
-            one = np.zeros(self.M.shape[0])
-            one[0::3] = 1.0
-            m = np.asarray(self.M.sum(axis=1)).ravel()[0::3]   # translational mass per node (rows of M, x-dofs)
-            com = (m[:, None] * self.nodes).sum(axis=0) / m.sum()
-            R = rigid_body_modes(self.nodes, com)
-            self._props = {"mass_kg": float(one @ (self.M @ one)), "com": com,
-                           "inertia_kg_m2": (R.T @ (self.M @ R))[3:, 3:]}
+            self._props = rigid_body_properties(self.M, self.nodes)
         return self._props
 
     @property

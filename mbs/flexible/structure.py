@@ -14,6 +14,7 @@ needs (mode basis, FFRF matrices, interfaces, mass properties, build record), no
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import pickle
@@ -69,7 +70,8 @@ def cache_key(p, keys, fp, module: str | None = None) -> str:
     return h.hexdigest()[:32]
 
 
-def load(key: str) -> ReducedBody | None:
+def load(key: str, decode=ReducedBody.from_stored_state):
+    """The entry ``key`` from the disk cache, decoded, or None (absent, damaged or incompatible)."""
     d = directory()
     f = None if d is None else d / f"{key}.pickle"
     if f is None or not f.is_file():
@@ -77,12 +79,12 @@ def load(key: str) -> ReducedBody | None:
     try:
         with open(f, "rb") as fh:
             state = pickle.load(fh)
-        return ReducedBody.from_stored_state(state)
+        return decode(state)
     except Exception:                             # damaged or from an incompatible version: rebuild
         return None
 
 
-def store(key: str, body: ReducedBody) -> None:
+def store(key: str, state) -> None:
     d = directory()
     if d is None:
         return
@@ -90,27 +92,64 @@ def store(key: str, body: ReducedBody) -> None:
         d.mkdir(parents=True, exist_ok=True)
         tmp = d / f".{key}.{os.getpid()}.tmp"
         with open(tmp, "wb") as fh:
-            pickle.dump(body.stored_state(), fh, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump(state, fh, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, d / f"{key}.pickle")     # atomic: concurrent workers write the same content
     except OSError:
         pass                                      # a read-only home only costs the rebuild
 
 
+@contextlib.contextmanager
+def build_lock(key: str):
+    """Held while one process builds the entry ``key``: a second process that wants the same structure
+    waits and then loads it instead of building it again (two study workers asking for the cabin at once
+    built it twice, 30-40 s each). A lock file in the cache directory (``.<key>.lock``, kept: removing it
+    while another process waits on it would let a third one build alongside); without a cache directory or
+    file locks (not POSIX) there is no lock."""
+    d = directory()
+    try:
+        import fcntl
+        d.mkdir(parents=True, exist_ok=True)
+        fh = open(d / f".{key}.lock", "a")
+    except (ImportError, OSError, AttributeError, TypeError):
+        yield
+        return
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        yield
+    finally:
+        fh.close()                                # closing releases the lock
+
+
 def cached(cache: dict, key: str, build, full_matrices=None):
     """``cache[key]``: from the process, else from disk, else built by ``build()`` (one BLAS thread: faster
-    on a busy 2-core machine) and stored. ``full_matrices()`` gives (K, M) again for a body from disk."""
+    on a busy 2-core machine) and stored; one process builds a key at a time (:func:`build_lock`).
+    ``full_matrices()`` gives (K, M) again for a body from disk."""
     if key not in cache:
-        body = load(key)
+        body, built = load(key), False
         if body is None:
-            from threadpoolctl import threadpool_limits
-            with threadpool_limits(1):
-                body = build()
-            store(key, body)
-            body.info["from_disk_cache"] = False
-        else:
-            body.info["from_disk_cache"] = True
+            with build_lock(key):
+                body = load(key)                  # built by another process while this one waited
+                if body is None:
+                    from threadpoolctl import threadpool_limits
+                    with threadpool_limits(1):
+                        body = build()
+                    store(key, body.stored_state())
+                    built = True
+        body.info["from_disk_cache"] = not built
         body.full_matrices = full_matrices
         cache[key] = body
+    return cache[key]
+
+
+def cached_value(cache: dict, key: str, build):
+    """``cache[key]`` for a small picklable value (e.g. a rigid twin's mass properties): from the process,
+    else from disk, else ``build()`` and stored."""
+    if key not in cache:
+        value = load(key, decode=lambda state: state)
+        if value is None:
+            value = build()
+            store(key, value)
+        cache[key] = value
     return cache[key]
 
 

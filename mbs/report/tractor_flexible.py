@@ -152,7 +152,8 @@ def asymmetry_table(out, res) -> tuple[str, dict]:
 
 
 def convergence_table(out, res, overrides=None) -> str:
-    keys = {int(k.rsplit("-", 1)[1]): k.split("-", 1)[1] for k in res if k.startswith("bump-flexible-modes-")}
+    keys = {int(k.rsplit("-", 1)[1]): k.split("-", 1)[1] for k in res
+            if k.startswith("bump-flexible-modes-") and "same_as" not in res[k]}   # the default's count: 'flexible'
     if not keys:
         return "(`--quick`: no convergence study.)"
     keys[S.default_modes_count(overrides)] = "flexible"          # the section's main flexible runs
@@ -222,7 +223,7 @@ def spectra_figure(out, twin, flex) -> tuple[str, dict]:
 
 def section(out: Path, quick: bool, results: dict, overrides: dict | None = None) -> str:
     res = results["flexible"]
-    body = res["structure"]
+    body = res["structure"]["body"]
     J, Jr = body["inertia_kg_m2"], body["rigid_inertia_kg_m2"]
     parts = [f"The tractor body as a Craig-Bampton reduced FE body in Exudyn's floating frame of reference "
              f"(`--set body=flexible`; docs/flexible_body.md): {body['n_nodes']} nodes, "
@@ -233,6 +234,12 @@ def section(out: Path, quick: bool, results: dict, overrides: dict | None = None
              f"body's inertias roll {J[0]:.0f}, pitch {J[1]:.0f}, yaw {J[2]:.0f} kg m2 differ from the calibrated "
              f"rigid body's {Jr[0]:.0f}, {Jr[1]:.0f}, {Jr[2]:.0f} (docs/flexible_body.md), hence the "
              "'rigid (calibrated)' column."]
+    if "cabin" in res["structure"]:
+        c = res["structure"]["cabin"]
+        parts[-1] += (f" The FE cabin: {c['n_nodes']} nodes, {c['n_coordinates']} reduced coordinates, inertias "
+                      f"{c['inertia_kg_m2'][0]:.0f}, {c['inertia_kg_m2'][1]:.0f}, {c['inertia_kg_m2'][2]:.0f} kg m2 "
+                      f"(rigid cabin: {c['rigid_inertia_kg_m2'][0]:.0f}, {c['rigid_inertia_kg_m2'][1]:.0f}, "
+                      f"{c['rigid_inertia_kg_m2'][2]:.0f}).")
     modal_text, mstat = modal_section(out, res)
     parts += ["### Modes: rigid, rigid twin and flexible", modal_text]
     parts += ["### Convergence with the number of fixed-interface modes", convergence_table(out, res, overrides)]

@@ -81,10 +81,14 @@ def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> lis
     out += [dict(bump, id="bump-rigid", overrides=base),
             dict(bump, id=f"bump-flexible-tanks-{s['asymmetry.tanks_side']}", overrides=dict(flex, **tanks)),
             dict(bump, id=f"bump-rigid-twin-tanks-{s['asymmetry.tanks_side']}", overrides=dict(twin, **tanks))]
-    counts = [n for n in s["convergence.modes_counts"] if n != default_modes_count(base)]   # that one is 'flexible'
-    out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **fixed_modes(n))) for n in counts]
-    out += [{"id": f"modal-flexible-modes-{n}", "kind": "modal", "f_max_Hz": fmax,
-             "overrides": dict(flex, **fixed_modes(n))} for n in counts]
+    # every count of the file; the one the default body keeps (known only once its structure is built, in a
+    # worker) is run as 'flexible' and its case here returns a reference to that (run_case)
+    counts = s["convergence.modes_counts"]
+    out += [dict(bump, id=f"bump-flexible-modes-{n}", overrides=dict(flex, **fixed_modes(n)), modes_count=n,
+                 same_as="bump-flexible", default_overrides=flex) for n in counts]
+    out += [{"id": f"modal-flexible-modes-{n}", "kind": "modal", "f_max_Hz": fmax, "modes_count": n,
+             "same_as": "modal-flexible", "default_overrides": flex, "overrides": dict(flex, **fixed_modes(n))}
+            for n in counts]
     # against the measured file: the calibrated model as it is validated, with the body switched (the cabin
     # stays the calibrated rigid one), and the body's rigid twin to tell inertia from elasticity
     out += [{"id": f"validation-{name}", "kind": "validation", "case": s["validation.case"], "overrides": ov}
@@ -100,24 +104,39 @@ def cases(quick: bool = False, base: dict | None = None, path=STUDY_FILE) -> lis
 def study(quick: bool = False, overrides: dict | None = None, path=STUDY_FILE) -> Study:
     """The cases of :func:`cases` and the FE body's description (:func:`structure_case`)."""
     inputs = source_fingerprint()
-    out = [Case("structure", f"{__name__}:structure_case", {"overrides": dict(overrides or {})}, inputs=inputs)]
-    out += [Case(c["id"], f"{__name__}:run_case", {"case": c}, inputs=inputs) for c in cases(quick, overrides, path)]
+    cs = cases(quick, overrides, path)
+    cabin = any(c.get("overrides", c.get("ride", {}).get("overrides", {})).get("cabin.structure") == "flexible"
+                for c in cs)
+    out = [Case("structure", f"{__name__}:structure_case", {"overrides": dict(overrides or {}), "cabin": cabin},
+                inputs=inputs)]
+    out += [Case(c["id"], f"{__name__}:run_case", {"case": c}, inputs=inputs) for c in cs]
     return Study(NAME + ("-quick" if quick else ""), out)
 
 
-def structure_case(overrides: dict) -> dict:
+def structure_case(overrides: dict, cabin: bool = False) -> dict:
     """The FE body the ``--set`` overrides ask for (nodes, reduced coordinates, inertias) beside the
-    calibrated rigid body's inertias."""
+    calibrated rigid body's inertias; with ``cabin``, the FE cabin's too. The study's first case: the
+    structures are built here, once (kept on disk), while the other worker runs the rigid and rigid-twin
+    cases, which need only their mass properties; a case that needs one before it is done waits for it
+    (:func:`mbs.flexible.structure.build_lock`) instead of building it a second time."""
     from mbs.models.tractor import flexible_body as FB
+    from mbs.models.tractor import flexible_cabin as FC
     p = runs.params("tractor", overrides)
-    body = FB.for_tractor(p)
-    return {"n_nodes": body.info["n_nodes"], "n_coordinates": body.n_coordinates,
-            "inertia_kg_m2": np.diag(body.inertia_kg_m2()),
-            "rigid_inertia_kg_m2": [p[f"body.{k}_inertia_kg_m2"] for k in ("roll", "pitch", "yaw")]}
+    out = {}
+    for name, mod, prefix, wanted in (("body", FB, "body", True), ("cabin", FC, "cabin", cabin)):
+        if not wanted:
+            continue
+        body = mod.for_tractor(p)
+        out[name] = {"n_nodes": body.info["n_nodes"], "n_coordinates": body.n_coordinates,
+                     "inertia_kg_m2": np.diag(body.inertia_kg_m2()),
+                     "rigid_inertia_kg_m2": [p[f"{prefix}.{k}_inertia_kg_m2"] for k in ("roll", "pitch", "yaw")]}
+    return out
 
 
 def run_case(case: dict) -> dict:
     kind = case["kind"]
+    if "modes_count" in case and case["modes_count"] == default_modes_count(case["default_overrides"]):
+        return {"id": case["id"], "same_as": case["same_as"]}        # that run is the default body's own
     if kind == "modal":
         res = runs.modal("tractor", case["overrides"], f_max_hz=case["f_max_Hz"])
         return {"id": case["id"], "dof": res.dof, "redundant_constraints": res.redundant_constraints,

@@ -29,11 +29,11 @@ def build(asm, p):
     mbs, el = asm.mbs, asm.elements
     if p["cabin.structure"] in ("flexible", "rigid-twin"):
         from mbs.models.tractor import flexible_cabin
-        reduced = flexible_cabin.for_tractor(p)
         if p["cabin.structure"] == "flexible":
-            asm.flexible_body("cabin", reduced)
+            asm.flexible_body("cabin", flexible_cabin.for_tractor(p))
         else:                                            # the FE structure made infinitely stiff
-            asm.body("cabin", [tensor_part(reduced.mass_kg, reduced.inertia_kg_m2(), reduced.com)])
+            twin = flexible_cabin.STRUCTURE.rigid_twin(p)
+            asm.body("cabin", [tensor_part(twin["mass_kg"], twin["inertia_kg_m2"], twin["com"])])
     else:
         asm.body("cabin", [part(p["cabin.mass_kg"], [p["cabin.roll_inertia_kg_m2"], p["cabin.pitch_inertia_kg_m2"],
                                                        p["cabin.yaw_inertia_kg_m2"]],

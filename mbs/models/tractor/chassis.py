@@ -45,8 +45,8 @@ def build(asm, p):
         return
     if p["body.structure"] == "rigid-twin":              # the FE structure made infinitely stiff
         from mbs.models.tractor import flexible_body
-        reduced = flexible_body.for_tractor(p)
-        parts = [tensor_part(reduced.mass_kg, reduced.inertia_kg_m2(), reduced.com)]
+        twin = flexible_body.STRUCTURE.rigid_twin(p)
+        parts = [tensor_part(twin["mass_kg"], twin["inertia_kg_m2"], twin["com"])]
     else:
         parts = [part(p["body.mass_kg"], [p["body.roll_inertia_kg_m2"], p["body.pitch_inertia_kg_m2"],
                                           p["body.yaw_inertia_kg_m2"]], [p["body.cg_x_m"], 0.0, p["body.cg_z_m"]])]

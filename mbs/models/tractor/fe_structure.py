@@ -28,7 +28,7 @@ from mbs import params as P
 from mbs.errors import InputError
 from mbs.flexible import mass as NM
 from mbs.flexible import structure as ST
-from mbs.flexible.body import ReducedBody
+from mbs.flexible.body import ReducedBody, rigid_body_properties
 from mbs.flexible.mesh import ELEMENTS, Box, Material, voxel_mesh
 from mbs.flexible.reduction import Attachment, Interface, centred_weights
 
@@ -63,6 +63,7 @@ class FEStructure:
         for item in (*self.SMEARED, *self.LUMPED):
             self.schema.setdefault(f"nonstructural.{item}_kg", _NN)
         self._cache: dict[str, ReducedBody] = {}
+        self._twin_cache: dict[str, dict] = {}
 
     # --- what a structure says ----------------------------------------------------------------------
     def attachment_points(self, p) -> dict[str, np.ndarray]:
@@ -139,6 +140,26 @@ class FEStructure:
         key = ST.cache_key(p, self.TRACTOR_KEYS, fp, type(self).__module__)
         return ST.cached(self._cache, key, lambda: self._build(p, fp),
                          functools.partial(self.full_matrices, p, fp))
+
+    def rigid_twin(self, p, fp=None) -> dict:
+        """{'mass_kg', 'com', 'inertia_kg_m2'} of the structure for tractor parameters ``p`` (property file
+        ``fp`` as in :meth:`build`, default: the one ``p`` names): the rigid body the FE structure becomes
+        when made infinitely stiff. From the mesh, the calibrated non-structural masses and the full mass
+        matrix alone, without the reduction (mesh and assembly: 1-3 s; the reduction of the cabin: 30-40 s),
+        and equal to the reduced body's :meth:`ReducedBody.mass_properties` (the same matrix and formula).
+        Kept in the process and on disk."""
+        if fp is None:
+            fp = self.params_for(p)
+        elif not isinstance(fp, P.Params):
+            fp = self.load_params(fp)
+        key = ST.cache_key(p, self.TRACTOR_KEYS, fp, type(self).__module__) + "-rigid-twin"
+
+        def build():
+            boxes, _, sm = self.mesh(p, fp)
+            masses, _, node_sets = self._calibrated(p, fp, sm, boxes)
+            _, M = ST.assemble_structure(sm, boxes, self.SMEARED, node_sets, masses)
+            return rigid_body_properties(M, sm.nodes)
+        return ST.cached_value(self._twin_cache, key, build)
 
     def mesh(self, p, fp):
         """(boxes, attachment points, mesh) of the structure."""
