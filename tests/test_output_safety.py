@@ -253,6 +253,38 @@ def test_report_replaces_only_what_it_generates(tmp_path, capsys, monkeypatch):
             if (reports / n).is_file() and not n.startswith("_runs")} == before
 
 
+def test_report_draws_sections_in_parallel_into_one_report(tmp_path, monkeypatch):
+    """Sections are drawn on several processes (each into its own folder of the staging directory); the
+    report holds every section's files, its text in the order of SECTIONS, and a failing section still
+    leaves the earlier report as it was."""
+    import os
+    import time as _time
+    import mbs.report as report
+
+    def make(name, delay, fail=False):
+        def section(out, quick, results):
+            _time.sleep(delay)
+            (Path(out) / f"{name}.txt").write_text(str(os.getpid()))
+            if fail:
+                raise RuntimeError(f"{name} failed")
+            return f"text of {name}"
+        return (f"title {name}", _section_module(f"fake_{name}", section))
+    reports = tmp_path / "reports"
+    monkeypatch.setattr(report, "SECTIONS", [make("a", 0.4), make("b", 0.0), make("c", 0.2)])
+    report.build_report(reports, quick=True, workers=2, progress=False)
+    index = (reports / "index.md").read_text()
+    assert index.index("text of a") < index.index("text of b") < index.index("text of c")
+    pids = {(reports / f"{n}.txt").read_text() for n in "abc"}
+    assert len(pids) == 2 and str(os.getpid()) not in pids            # two drawing processes
+    assert not [p for p in reports.rglob("*") if ".mbs-partial-" in str(p)]
+    before = {n: (reports / n).read_bytes() for n in ("a.txt", "b.txt", "c.txt", "index.md")}
+    monkeypatch.setattr(report, "SECTIONS", [make("a", 0.3), make("b", 0.0, fail=True), make("c", 0.0)])
+    with pytest.raises(RuntimeError, match="b failed"):
+        report.build_report(reports, quick=True, workers=2, progress=False, resume=False)
+    assert {n: (reports / n).read_bytes() for n in before} == before
+    assert not [p for p in reports.rglob("*") if ".mbs-partial-" in str(p)]
+
+
 def test_validate_and_report_check_their_output_place_first(tmp_path, capsys, monkeypatch):
     import mbs.studies.validation_case as V
     monkeypatch.setattr(V, "run_validation", lambda *a, **k: pytest.fail("ran although --out is a file"))
