@@ -90,8 +90,8 @@ def _draw_sections(todo, runs_dir: Path, tmp: Path, workers):
                 text, seconds = fut.result()
                 collect(i)
                 yield todo[i][0], text, seconds
-        except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+        except BaseException:           # the report fails: drop the waiting sections, let the running ones
+            pool.shutdown(wait=True, cancel_futures=True)       # finish (their drawings are kept for a rerun)
             raise
 
 
