@@ -24,11 +24,16 @@ def _fresh(p, overrides=COARSE):
     return s.build(p, s.load_params(overrides=overrides))
 
 
+def _entries(cache_dir):
+    """The stored structures (not their mode pools)."""
+    return sorted(f for f in (cache_dir / "structures").glob("*.pickle") if not f.stem.endswith("-mode-pool"))
+
+
 def test_a_second_process_loads_the_stored_structure(p, tmp_path, monkeypatch):
     monkeypatch.setenv("TRACTOR_RIDE_CACHE", str(tmp_path))
     built = _fresh(p)
     assert built.info["from_disk_cache"] is False
-    assert len(list((tmp_path / "structures").glob("*.pickle"))) == 1
+    assert len(_entries(tmp_path)) == 1
     loaded = _fresh(p)
     assert loaded.info["from_disk_cache"] is True and loaded is not built
     assert "K" not in loaded.__dict__                        # the full matrices are not stored ...
@@ -46,7 +51,7 @@ def test_changed_input_or_damaged_entry_builds_again(p, tmp_path, monkeypatch):
     _fresh(p)
     other = _fresh(p, {**COARSE, "nonstructural.tanks_side": "right"})
     assert other.info["from_disk_cache"] is False
-    entries = sorted((tmp_path / "structures").glob("*.pickle"))
+    entries = _entries(tmp_path)
     assert len(entries) == 2
     for e in entries:
         e.write_bytes(b"damaged")
@@ -83,7 +88,7 @@ def test_the_rigid_twin_needs_no_reduction_and_has_the_reduced_bodys_mass_proper
     def no_reduction(*args, **kwargs):
         raise AssertionError("the rigid twin ran a reduction")
     with monkeypatch.context() as m:
-        m.setattr(ST, "craig_bampton", no_reduction)
+        m.setattr(ST, "craig_bampton_and_pool", no_reduction)
         twin = s.rigid_twin(p, fp)
         assert FB.TractorBody().rigid_twin(p, fp)["mass_kg"] == twin["mass_kg"]     # a new process: from disk
     body = s.build(p, fp)
@@ -112,4 +117,33 @@ def test_two_processes_asking_at_once_build_the_structure_once(p, tmp_path, monk
     for pr in procs:
         pr.join(timeout=60)
     assert flags == [False, True]                   # built once, loaded once
-    assert len(list((tmp_path / "structures").glob("*.pickle"))) == 1
+    assert len(_entries(tmp_path)) == 1
+
+
+def test_a_smaller_mode_count_takes_its_modes_from_the_structures_pool(p, tmp_path, monkeypatch):
+    """The same structure with fewer fixed-interface modes (the mode-count study) is reduced from the
+    modes a larger reduction solved (no factorisation, no eigen-solve of its own), and equals a reduction
+    solved for that count alone; a larger count solves again and keeps the larger pool."""
+    monkeypatch.setenv("TRACTOR_RIDE_CACHE", str(tmp_path))
+    monkeypatch.setattr(ST, "_pools", {})
+
+    def fixed(n):
+        return {**COARSE, "reduction.modes_count": n, "reduction.modes_tolerance_ratio": 0.0}
+    big = _fresh(p, fixed(6))
+    assert big.reduction.timings_s["eigenmodes"] > 0
+    ST._pools.clear()                                        # a new process: the pool from disk
+    small = _fresh(p, fixed(3))
+    assert small.reduction.timings_s["factorise"] == small.reduction.timings_s["eigenmodes"] == 0.0
+    assert small.reduction.n_modes == 3 and small.n_coordinates < big.n_coordinates
+    monkeypatch.setenv("TRACTOR_RIDE_CACHE", "off")          # the same count solved alone
+    ST._pools.clear()
+    alone = _fresh(p, fixed(3))
+    assert alone.reduction.timings_s["eigenmodes"] > 0
+    assert np.allclose(small.reduction.fixed_interface_Hz, alone.reduction.fixed_interface_Hz, rtol=1e-9)
+    assert np.allclose(small.reduction.frequencies_Hz, alone.reduction.frequencies_Hz, rtol=1e-8, atol=1e-6)
+    monkeypatch.setenv("TRACTOR_RIDE_CACHE", str(tmp_path))
+    ST._pools.clear()
+    larger = _fresh(p, fixed(8))
+    assert larger.reduction.timings_s["eigenmodes"] > 0
+    pools = list((tmp_path / "structures").glob("*-mode-pool.pickle"))
+    assert len(pools) == 1 and ST.load(pools[0].stem, ST._pool_from_state).n_modes == 8

@@ -293,13 +293,27 @@ def converged_mode_count(K, M, nodes_xyz, static: np.ndarray, modes: np.ndarray,
             "reference_Hz": [float(x) for x in below], "error": errors}
 
 
-def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str,
-                  orthogonalise: bool = True, tolerance: float = 0.0,
-                  max_frequency_Hz: float = np.inf) -> Reduction:
-    """Hurty-Craig-Bampton basis (see the module text): static modes of every interface except
-    ``reference``, plus ``n_modes`` fixed-interface modes; or, with ``tolerance`` > 0, as few of the lowest
-    ``n_modes`` as :func:`converged_mode_count` finds enough for the free-free frequencies below
-    ``max_frequency_Hz``."""
+@dataclass
+class ModePool:
+    """What a Craig-Bampton basis of any mode count up to ``n_modes`` is made of: the static (constraint)
+    modes of the interfaces and the lowest ``n_modes`` fixed-interface eigenpairs, all in full FE
+    coordinates. The factorisation and the eigen-solve behind it are most of a reduction's cost; a
+    reduction with fewer modes takes the leading columns (ARPACK's pairs agree with a smaller solve to its
+    convergence tolerance)."""
+    static: np.ndarray                     # n x n_static
+    eigenvalues: np.ndarray                # lowest first, (rad/s)^2
+    modes: np.ndarray                      # n x n_modes
+    n_static: int
+    timings_s: dict = field(default_factory=dict)
+
+    @property
+    def n_modes(self) -> int:
+        return self.modes.shape[1]
+
+
+def mode_pool(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str) -> ModePool:
+    """Static modes of every interface except ``reference`` and the lowest ``n_modes`` fixed-interface
+    modes (see the module text)."""
     t0 = time.perf_counter()
     names = [f.name for f in interfaces]
     if reference not in names:
@@ -333,6 +347,37 @@ def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, re
         order = np.argsort(lam)
         lam, modes = lam[order], Qi @ vec[:, order]
     t3 = time.perf_counter()
+    return ModePool(static, lam, modes, len(b),
+                    {"factorise": t1 - t0, "static_modes": t2 - t1, "eigenmodes": t3 - t2})
+
+
+def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str,
+                  orthogonalise: bool = True, tolerance: float = 0.0,
+                  max_frequency_Hz: float = np.inf, pool: ModePool | None = None) -> Reduction:
+    """Hurty-Craig-Bampton basis (see the module text): static modes of every interface except
+    ``reference``, plus ``n_modes`` fixed-interface modes; or, with ``tolerance`` > 0, as few of the lowest
+    ``n_modes`` as :func:`converged_mode_count` finds enough for the free-free frequencies below
+    ``max_frequency_Hz``. ``pool``: a :func:`mode_pool` of the same structure with at least ``n_modes``
+    modes, whose leading columns are used instead of a new factorisation and eigen-solve."""
+    return craig_bampton_and_pool(K, M, nodes_xyz, interfaces, n_modes, reference, orthogonalise, tolerance,
+                                  max_frequency_Hz, pool)[0]
+
+
+def craig_bampton_and_pool(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str,
+                           orthogonalise: bool = True, tolerance: float = 0.0, max_frequency_Hz: float = np.inf,
+                           pool: ModePool | None = None) -> tuple[Reduction, ModePool]:
+    """:func:`craig_bampton` and the mode pool it used or computed (for the caller to keep)."""
+    if pool is None or pool.n_modes < n_modes:
+        pool = mode_pool(K, M, nodes_xyz, interfaces, n_modes, reference)
+        timings = dict(pool.timings_s)
+    else:
+        names = [f.name for f in interfaces]
+        if reference not in names:
+            raise InputError(f"reference interface '{reference}' is not one of {names}")
+        timings = {"factorise": 0.0, "static_modes": 0.0, "eigenmodes": 0.0}
+    t3 = time.perf_counter()
+    static = pool.static
+    lam, modes = pool.eigenvalues[:n_modes], pool.modes[:, :n_modes]
     convergence = {}
     if tolerance > 0 and n_modes > 0:
         convergence = converged_mode_count(K, M, nodes_xyz, static, modes, tolerance, max_frequency_Hz)
@@ -345,11 +390,11 @@ def craig_bampton(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, re
     if orthogonalise:
         basis = basis @ V
     t4 = time.perf_counter()
-    return Reduction(basis=basis, frequencies_Hz=np.sqrt(np.abs(w2)) / (2 * np.pi),
-                     fixed_interface_Hz=np.sqrt(np.abs(lam)) / (2 * np.pi), n_static=len(b),
-                     n_modes=n_modes, reference=reference,
-                     timings_s={"factorise": t1 - t0, "static_modes": t2 - t1, "eigenmodes": t3 - t2,
-                                "orthogonalise": t4 - t3}, convergence=convergence)
+    red = Reduction(basis=basis, frequencies_Hz=np.sqrt(np.abs(w2)) / (2 * np.pi),
+                    fixed_interface_Hz=np.sqrt(np.abs(lam)) / (2 * np.pi), n_static=pool.n_static,
+                    n_modes=n_modes, reference=reference,
+                    timings_s={**timings, "orthogonalise": t4 - t3}, convergence=convergence)
+    return red, pool
 
 
 TETRAHEDRON = np.array([[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])

@@ -27,7 +27,7 @@ from mbs.errors import InputError
 from mbs.flexible import mass as NM
 from mbs.flexible.body import ReducedBody
 from mbs.flexible.mesh import assemble
-from mbs.flexible.reduction import craig_bampton
+from mbs.flexible.reduction import ModePool, craig_bampton_and_pool
 
 FORMAT = 1            # bump when the content of an entry changes shape
 _CODE = ("body", "ffrf", "mass", "mesh", "reduction", "structure")
@@ -60,10 +60,11 @@ def _source_digest(module: str | None) -> bytes:
     return h.digest()
 
 
-def cache_key(p, keys, fp, module: str | None = None) -> str:
+def cache_key(p, keys, fp, module: str | None = None, leave_out: tuple = ()) -> str:
     """A hash of the model parameters ``keys`` of ``p`` the structure is built from, of the values of its
-    own file ``fp`` and of the code that builds it (this package and ``module``, the structure's)."""
-    items = [(k, p[k]) for k in keys] + sorted(fp.values.items())
+    own file ``fp`` (but ``leave_out``) and of the code that builds it (this package and ``module``, the
+    structure's)."""
+    items = [(k, p[k]) for k in keys] + sorted((k, v) for k, v in fp.values.items() if k not in leave_out)
     h = hashlib.sha256(f"fe-structure v{FORMAT}".encode())
     h.update(repr(items).encode())
     h.update(_code_digest(module))
@@ -159,19 +160,54 @@ def assemble_structure(sm, boxes, smeared: dict, node_sets: dict, masses: dict):
     return K, (M + NM.lumped_mass_matrix(sm.n_nodes, node_sets, masses)).tocsr()
 
 
+_pools: dict = {}
+
+
+def _pool_from_state(state: dict) -> ModePool:
+    return ModePool(**state)
+
+
+def pool_key(p, keys, fp, module: str | None = None) -> str:
+    """The key of a structure's mode pool: :func:`cache_key` without the reduction's mode count and
+    selection (they choose columns of the pool, not what is in it)."""
+    return cache_key(p, keys, fp, module, leave_out=("reduction.modes_count", "reduction.modes_tolerance_ratio",
+                                                     "reduction.modes_max_frequency_Hz",
+                                                     "reduction.damping_ratio")) + "-mode-pool"
+
+
 def reduce_structure(name: str, p, prefix: str, fp, sm, boxes, K, M, interfaces, attachments, reference: str,
-                     details: dict, t_start: float, t_mesh: float, t_assembly: float) -> ReducedBody:
+                     details: dict, t_start: float, t_mesh: float, t_assembly: float,
+                     pool_key: str | None = None) -> ReducedBody:
     """Craig-Bampton reduction with ``fp['reduction.modes_count']`` modes (or, with
     ``reduction.modes_tolerance_ratio`` > 0, as few of them as make the free-free frequencies below
     ``reduction.modes_max_frequency_Hz`` converge to that tolerance), the FFRF matrices, and ``info``
     (non-structural masses, mesh size, part masses, timings, and the rigid body ``prefix`` of ``p`` it
-    stands for)."""
-    try:
-        red = craig_bampton(K, M, sm.nodes, interfaces, int(fp["reduction.modes_count"]), reference,
-                            tolerance=fp["reduction.modes_tolerance_ratio"],
-                            max_frequency_Hz=fp["reduction.modes_max_frequency_Hz"])
-    except InputError as exc:                                # e.g. two interfaces sharing nodes
-        raise InputError(f"{fp.path}: reduction.*: {exc}") from None
+    stands for). ``pool_key``: where the structure's fixed-interface modes are kept (:func:`pool_key`), so
+    that the same structure with fewer modes is reduced without a factorisation and eigen-solve of its own
+    (the mode-count convergence study builds four of them)."""
+    n_modes = int(fp["reduction.modes_count"])
+
+    def reduce(pool):
+        try:
+            return craig_bampton_and_pool(K, M, sm.nodes, interfaces, n_modes, reference,
+                                          tolerance=fp["reduction.modes_tolerance_ratio"],
+                                          max_frequency_Hz=fp["reduction.modes_max_frequency_Hz"], pool=pool)
+        except InputError as exc:                            # e.g. two interfaces sharing nodes
+            raise InputError(f"{fp.path}: reduction.*: {exc}") from None
+    if pool_key is None:
+        red = reduce(None)[0]
+    else:                     # the same structure with another mode count may have left its modes
+        pool = _pools.get(pool_key) or load(pool_key, decode=_pool_from_state)
+        if pool is None or pool.n_modes < n_modes:
+            with build_lock(pool_key):                       # one process solves a structure's modes
+                pool = load(pool_key, decode=_pool_from_state)
+                red, used = reduce(pool)                     # a pool too small is solved again, larger
+                if used is not pool:
+                    store(pool_key, vars(used))
+        else:
+            red, used = reduce(pool)
+        _pools.clear()                                       # one pool kept in the process (tens of MB)
+        _pools[pool_key] = used
     t3 = time.perf_counter()
     body = ReducedBody(name, sm.nodes, K, M, red, interfaces, attachments,
                        damping_ratio=fp["reduction.damping_ratio"], surface_quads=sm.surface_quads())

@@ -225,7 +225,8 @@ class FEStructure:
             w = centred_weights(sm.nodes[nodes], centre, f"interface '{iface}'")
             interfaces.append(Interface(iface, coupling, n_masters, nodes, w, centre))
         return ST.reduce_structure(self.BODY_NAME, p, self.RIGID, fp, sm, boxes, K, M, interfaces, attachments,
-                                   self.reference(fp), details, t0, t1, t2)
+                                   self.reference(fp), details, t0, t1, t2,
+                                   pool_key=ST.pool_key(p, self.TRACTOR_KEYS, fp, type(self).__module__))
 
     # --- helpers for the parts ------------------------------------------------------------------------
     @staticmethod
