@@ -358,6 +358,24 @@ def test_bucketed_lookup_gives_the_same_force_to_the_last_bit(front_tyre):
     np.testing.assert_allclose(np.array(twin)[:, inside], out[16][:, inside], rtol=1e-9, atol=1e-6)
 
 
+def test_twin_forces_keep_the_last_record_and_follow_a_new_one(front_tyre):
+    """The vertical and longitudinal force channels read the same record one after the other: the second
+    is served from the first's evaluation; a different record is evaluated afresh."""
+    tyre, _ = front_tyre
+    prof = tyre.road_profile((np.array([-1.0, 0.5, 0.6, 3.0]), np.array([0.0, 0.0, 0.02, 0.02])), "left")
+    handle = _wheel_system(tyre, None, 1.0, 1000.0, profile=prof)[3]
+    x = np.linspace(0.0, 1.2, 50)
+    pos = np.column_stack([x, np.interp(x, prof.x, prof.height[0]) + tyre.radius_m - 0.02, 0 * x])
+    vel = np.tile([1.4, -0.2, 0.0], (x.size, 1))
+    first = handle.forces(0.0, pos, vel)
+    assert handle.forces(0.0, pos.copy(), vel.copy()) is first            # the same record: kept
+    lower = pos.copy()
+    lower[:, 1] -= 0.01
+    deeper = handle.forces(0.0, lower, vel)
+    assert np.all(deeper[0] > first[0])                                   # a new record: evaluated
+    assert handle.forces(0.0, pos, vel)[0] == pytest.approx(first[0], rel=0, abs=0)
+
+
 def test_tyre_interface_and_numpy_twin():
     assert issubclass(EnvelopedRadialTyre, Tyre) and issubclass(PointFollowerTyre, Tyre)
     with pytest.raises(TypeError):

@@ -478,22 +478,24 @@ class EffectiveProfile:
         rk = np.array([np.interp(x, self.x, r) for r in self.height_rate])
         D = self.levels_m
         K = len(D)
-        d = np.empty_like(x)
-        beta = np.empty_like(x)
-        rate = np.empty_like(x)
-        for i in range(x.size):
-            z = zc[i]
-            if K == 1 or z >= zk[0, i]:
-                d[i], beta[i], rate[i] = D[0] + zk[0, i] - z, bk[0, i], rk[0, i]
-                continue
-            if z <= zk[-1, i]:
-                d[i], beta[i], rate[i] = D[-1] + zk[-1, i] - z, bk[-1, i], rk[-1, i]
-                continue
-            k = int(np.flatnonzero(zk[:, i] > z)[-1])      # zk[k] > z >= zk[k+1]
-            lam = (zk[k, i] - z) / (zk[k, i] - zk[k + 1, i])
-            d[i] = D[k] + lam * (D[k + 1] - D[k])
-            beta[i] = bk[k, i] + lam * (bk[k + 1, i] - bk[k, i])
-            rate[i] = rk[k, i] + lam * (rk[k + 1, i] - rk[k, i])
+        if K == 1:
+            return D[0] + zk[0] - zc, bk[0], rk[0]
+        # per sample the segment k with zk[k] > zc >= zk[k + 1] (the last level above the centre); above
+        # the first level and below the last one the end levels continue. Vectorised over the samples:
+        # the same operations on the same numbers as one sample at a time, so the same bits.
+        cols = np.arange(x.size)
+        above = zk > zc[None, :]
+        k = np.where(above.any(axis=0), K - 1 - np.argmax(above[::-1], axis=0), 0)
+        k = np.minimum(k, K - 2)
+        zk0, zk1 = zk[k, cols], zk[k + 1, cols]
+        lam = (zk0 - zc) / (zk0 - zk1)
+        d = D[k] + lam * (D[k + 1] - D[k])
+        beta = bk[k, cols] + lam * (bk[k + 1, cols] - bk[k, cols])
+        rate = rk[k, cols] + lam * (rk[k + 1, cols] - rk[k, cols])
+        top, bottom = zc >= zk[0], zc <= zk[-1]
+        d = np.where(top, D[0] + zk[0] - zc, np.where(bottom, D[-1] + zk[-1] - zc, d))
+        beta = np.where(top, bk[0], np.where(bottom, bk[-1], beta))
+        rate = np.where(top, rk[0], np.where(bottom, rk[-1], rate))
         return d, beta, rate
 
     def contact(self, x, zc, vertical_force) -> ContactResult:

@@ -75,7 +75,16 @@ class TyreHandle:
 
     def forces(self, t, position, velocity):
         """Numpy twin of the compiled element: (F_up, F_x) on the wheel for global centre position and
-        velocity arrays of shape (n, 3) (or (3,))."""
+        velocity arrays of shape (n, 3) (or (3,)). The last result is kept: the vertical and the
+        longitudinal force channels ask for the same record one after the other."""
+        last = self.__dict__.get("_last")
+        if last is not None and all(np.array_equal(a, b) for a, b in zip(last[0], (t, position, velocity))):
+            return last[1]
+        out = self._forces(t, position, velocity)
+        self._last = ((np.array(t), np.array(position), np.array(velocity)), out)
+        return out
+
+    def _forces(self, t, position, velocity):
         p = np.atleast_2d(np.asarray(position, float))
         v = np.atleast_2d(np.asarray(velocity, float))
         t = np.broadcast_to(np.asarray(t, float), (p.shape[0],))
