@@ -376,6 +376,34 @@ def test_twin_forces_keep_the_last_record_and_follow_a_new_one(front_tyre):
     assert handle.forces(0.0, pos, vel)[0] == pytest.approx(first[0], rel=0, abs=0)
 
 
+def test_a_compiled_tyre_law_is_shared_by_later_systems_and_gives_the_same_run(front_tyre, monkeypatch):
+    """The symbolic tyre law is compiled once per process for the same profile, law and contact
+    (exudyn_tyre._compiled_force) and set on the tyre element of every later system: a drop over a step
+    with the shared law records the same wheel motion, to the last bit, as with a law compiled for it,
+    and a different profile compiles its own."""
+    import mbs.tyres.exudyn_tyre as ET
+    from mbs import solver
+    tyre, _ = front_tyre
+    monkeypatch.setattr(ET, "_COMPILED", ET.OrderedDict())
+    road = (np.array([-2.0, 0.3, 0.31, 3.0]), np.array([0.0, 0.0, 0.03, 0.03]))
+
+    def drop():
+        SC, mbs, n, h, sp, sv = _wheel_system(tyre, road, tyre.radius_m + 0.01, 600.0, vx0=2.0)
+        s = solver.settings(time_step_s=1e-3, end_time_s=0.5, relative_tolerance=1e-8)
+        solver.solve_dynamic(mbs, s)
+        return h.keepalive[0], np.asarray(mbs.GetSensorStoredData(sp))
+    fn1, first = drop()
+    fn2, shared = drop()
+    assert fn2 is fn1 and len(ET._COMPILED) == 1
+    ET._COMPILED.clear()
+    fn3, fresh = drop()
+    assert fn3 is not fn1
+    assert np.array_equal(shared, fresh) and np.array_equal(first, fresh)
+    assert np.ptp(fresh[:, 2]) > 0.02                              # the wheel climbed the step
+    road = (road[0], 2 * road[1])
+    assert drop()[0] is not fn3 and len(ET._COMPILED) == 2
+
+
 def test_tyre_interface_and_numpy_twin():
     assert issubclass(EnvelopedRadialTyre, Tyre) and issubclass(PointFollowerTyre, Tyre)
     with pytest.raises(TypeError):

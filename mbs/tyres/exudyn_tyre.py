@@ -25,7 +25,9 @@ connector's Force output is that vector, and the channels report its negative (f
 
 from __future__ import annotations
 
+import hashlib
 from abc import ABC, abstractmethod
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -238,7 +240,6 @@ class EnvelopedRadialTyre(Tyre):
         held or driven, and should start with the tyre deflected (zero stiffness at zero deflection).
         """
         import exudyn as exu
-        from exudyn.advancedUtilities import CreateSymbolicUserFunction
         from exudyn.itemInterface import (MarkerNodePosition, NodePointGround,
                                           ObjectConnectorCartesianSpringDamper, SensorMarker, SensorObject)
 
@@ -262,8 +263,7 @@ class EnvelopedRadialTyre(Tyre):
             ground_marker = mbs.AddMarker(MarkerNodePosition(nodeNumber=g))
         co = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             markerNumbers=[ground_marker, wheel_marker], stiffness=[0.0, 0.0, 0.0], damping=[0.0, 0.0, 0.0]))
-        uf = _force_function_factory(profile, self.vertical, up_axis, contact, x0, V, x_ref, travel, bucket_points)
-        fn = CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction", co)
+        fn = _compiled_force(mbs, profile, self.vertical, up_axis, contact, x0, V, x_ref, travel, bucket_points)
         mbs.SetObjectParameter(co, "springForceUserFunction", fn)
         if force_channels not in ("sensor", "twin"):
             raise InputError(f"tyre {self.name!r}: force_channels must be 'sensor' or 'twin', got {force_channels!r}")
@@ -351,6 +351,45 @@ def _restrict(table, a: float, b: float):
     i1 = min(len(xs) - 1, int(np.searchsorted(xs, b, side="left")))
     i1 = max(i1, i0 + 1)
     return xs[i0:i1 + 1], ys[i0:i1 + 1]
+
+
+#: compiled tyre laws kept in the process, the most recently used first out last: a study worker runs
+#: many rides on the same track and tyres (the ISO 5008 case studies), and compiling one law of a rough
+#: track takes about 1 s (its symbolic expression is built from the profile's tables)
+COMPILED_KEEP = 8
+_COMPILED: "OrderedDict[str, object]" = OrderedDict()
+
+
+def _compiled_key(profile, vertical, up, contact, x0, V, x_ref, travel, bucket_points) -> str:
+    """Everything the compiled law is made from (:func:`_force_function_factory`'s arguments)."""
+    h = hashlib.sha256()
+    for a in (profile.x, profile.levels_m, profile.height, profile.slope, profile.height_rate,
+              vertical.deflection_m, vertical.spring_force_N, *(travel if travel is not None else ())):
+        a = np.ascontiguousarray(a, float)
+        h.update(repr(a.shape).encode() + a.tobytes())
+    h.update(repr((float(profile.radius_m), float(vertical.damping_N_s_per_m), float(vertical.damping_ramp_m),
+                   int(up), contact, float(x0), float(V), float(x_ref), travel is None, bucket_points)).encode())
+    return h.hexdigest()
+
+
+def _compiled_force(mbs, profile, vertical, up, contact, x0, V, x_ref, travel, bucket_points):
+    """The tyre law as an Exudyn symbolic user function for a Cartesian spring-damper, compiled once per
+    process for the same inputs (:data:`COMPILED_KEEP`) and shared by the systems that use it: the
+    function depends only on its arguments, not on the system or the item (the same forces to the last
+    bit, tests/test_tyres.py)."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+    key = _compiled_key(profile, vertical, up, contact, x0, V, x_ref, travel, bucket_points)
+    fn = _COMPILED.get(key)
+    if fn is None:
+        uf = _force_function_factory(profile, vertical, up, contact, x0, V, x_ref, travel, bucket_points)
+        fn = CreateSymbolicUserFunction(mbs, uf, "springForceUserFunction",
+                                        itemTypeName="ObjectConnectorCartesianSpringDamper")
+        _COMPILED[key] = fn
+        while len(_COMPILED) > COMPILED_KEEP:
+            _COMPILED.popitem(last=False)
+    else:
+        _COMPILED.move_to_end(key)
+    return fn
 
 
 def _force_function_factory(profile: EffectiveProfile, vertical: VerticalCharacteristic, up: int,
