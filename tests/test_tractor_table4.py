@@ -11,6 +11,8 @@ switched. Numbers measured on the shipped parameters (docs/tyres.md, "Effect on 
   50 mm further out (the cabin reaches them on the big bump, push or no push) it is 2.56 Hz.
 - The rigid ring's rear big-bump peak is on the bump too (free ringing 2.46 Hz); the point follower's
   comes after its contact point left the bump (2.37 Hz).
+- The rear spring-dampers' 5.0 and 4.2 Hz after the big bumps (paper 2.39 and 2.83 Hz): the cabin on its
+  rear stops; with the same spring-damper linear (no stops) 2.90-3.06 and 2.45-2.47 Hz.
 """
 
 from __future__ import annotations
@@ -28,10 +30,11 @@ PAPER_SIM_HZ = {"front axle, big": 2.56, "rear axle, big": 2.49}   # data/paper_
 LOC = "left cabin bushing"
 
 
-def _table4(overrides=None):
+def _table4(overrides=None, loc=LOC):
     model = models.get("tractor", overrides=overrides or {})
     r = model.ride("bump-track")
-    return frequencies_after_passages("bump-track", r.time_s, r.channels, model.params, runs.road("bump-track"))[LOC]
+    out = frequencies_after_passages("bump-track", r.time_s, r.channels, model.params, runs.road("bump-track"))
+    return out if loc is None else out[loc]
 
 
 @pytest.fixture(scope="module")
@@ -91,3 +94,55 @@ def test_the_rigid_ring_peaks_on_the_rear_bump_too_and_the_point_follower_does_n
     point = _table4({"tyre.model": "point-follower"})["rear axle, big"]
     assert point["forced_s"] == 0.0
     assert point["frequency_hz"] == pytest.approx(PAPER_SIM_HZ["rear axle, big"], rel=0.10)   # 2.37 Hz
+
+
+SPRING_DAMPER_SIM_HZ = {"left spring-damper": {"front axle, big": 2.39, "rear axle, big": 2.83},
+                        "right spring-damper": {"front axle, big": 2.38, "rear axle, big": 2.79}}
+
+
+def test_spring_damper_ringing_after_the_big_bumps_is_the_cabin_on_its_rear_stops(tmp_path):
+    """At the rear spring-dampers the model rings at 5.0 / 4.9 Hz after the front big bump and 4.2 Hz after
+    the rear one (paper's Adams model 2.39 / 2.38 and 2.83 / 2.79 Hz): the cabin is on its rear stops then
+    (+-40 mm free travel; -61 / +55 mm on the rear big bump, 0.74 s beyond the free travel, the window's
+    peak at 16.6 s among it). Switched: the same spring-damper linear at its tangent (15 kN/m, no stops).
+    Then the front big bump rings at 2.90 / 3.06 Hz, the rear big bump's peak comes on the climb and the
+    ringing after it is 2.45 / 2.47 Hz (the measured 2.35 / 2.32 Hz), and the cabin bushing's front big
+    bump 2.58 Hz (the paper's 2.56)."""
+    from mbs.curves import read_curve
+    p = models.load_params("tractor")
+    k0 = float(read_curve(p["rear_spring_damper.stiffness_curve"]).slope(0.0)[0])
+    d = np.round(np.arange(-0.3, 0.30001, 0.01), 6)
+    path = tmp_path / "rear_spring_damper_linear.csv"
+    path.write_text("# the shipped curve's tangent at the design length, no stops\ndeflection_m,force_N\n"
+                    + "".join(f"{float(x)!r},{float(k0 * x)!r}\n" for x in d))
+    shipped, linear = _table4(loc=None), _table4({"rear_spring_damper.stiffness_curve": str(path)}, loc=None)
+    for loc, paper in SPRING_DAMPER_SIM_HZ.items():
+        front, rear = (shipped[loc][k] for k in ("front axle, big", "rear axle, big"))
+        assert front["frequency_hz"] > 1.9 * paper["front axle, big"], loc                # 5.03 / 4.87 Hz
+        assert rear["forced_s"] == 0.0 and rear["frequency_hz"] > 1.4 * paper["rear axle, big"], loc   # 4.19 / 4.22
+        front, rear = (linear[loc][k] for k in ("front axle, big", "rear axle, big"))
+        assert front["frequency_hz"] < 1.3 * paper["front axle, big"], loc                # 2.90 / 3.06 Hz
+        assert rear["forced_s"] > 0.3, loc                                                # 0.60 s on the climb
+        assert rear["after_input"]["frequency_hz"] == pytest.approx(paper["rear axle, big"], rel=0.15), loc  # 2.45 / 2.47
+    assert linear[LOC]["front axle, big"]["frequency_hz"] == pytest.approx(PAPER_SIM_HZ["front axle, big"], rel=0.05)
+
+
+def test_the_rigid_rings_spring_damper_ringing_after_the_big_bumps_is_the_stops_too(tmp_path):
+    """With the rigid ring the rear spring-dampers ring at 2.96 / 3.03 Hz after the front big bump and 3.61 Hz
+    after the rear one (free ringing; paper 2.39 / 2.38 and 2.83 / 2.79 Hz); with the same spring-damper linear
+    (no stops) at 2.63 / 2.55 Hz and 2.51 / 2.78 Hz."""
+    from mbs.curves import read_curve
+    p = models.load_params("tractor")
+    k0 = float(read_curve(p["rear_spring_damper.stiffness_curve"]).slope(0.0)[0])
+    d = np.round(np.arange(-0.3, 0.30001, 0.01), 6)
+    path = tmp_path / "rear_spring_damper_linear.csv"
+    path.write_text("deflection_m,force_N\n" + "".join(f"{float(x)!r},{float(k0 * x)!r}\n" for x in d))
+    ring = {"tyre.model": "rigid-ring"}
+    shipped = _table4(ring, loc=None)
+    linear = _table4(dict(ring, **{"rear_spring_damper.stiffness_curve": str(path)}), loc=None)
+    for loc, paper in SPRING_DAMPER_SIM_HZ.items():
+        assert shipped[loc]["front axle, big"]["frequency_hz"] > 1.2 * paper["front axle, big"], loc      # 2.96 / 3.03
+        assert shipped[loc]["rear axle, big"]["after_input"]["frequency_hz"] > 1.2 * paper["rear axle, big"], loc  # 3.61
+        assert linear[loc]["front axle, big"]["frequency_hz"] == pytest.approx(paper["front axle, big"], rel=0.12), loc
+        assert linear[loc]["rear axle, big"]["after_input"]["frequency_hz"] == pytest.approx(
+            paper["rear axle, big"], rel=0.15), loc                                                  # 2.51 / 2.78
