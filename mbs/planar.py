@@ -115,12 +115,12 @@ class PitchPlaneVehicle(VehicleModel):
     def assemble_preloaded(self, road, end_time_s: float, pre: float):
         """The Exudyn system with every spring carrying ``pre`` times its static force (1 or 0)."""
 
-    def contact_tables(self, road, end_time_s: float):
+    def contact_tables(self, road, end_time_s: float, level_tail: bool = False):
         """(t, z, dz/dt) of the road under the front and rear contact on the solver's time grid (z and
         dz/dt of shape (2, n)); sampling at the time step makes the tabulated input exact at every step."""
         from mbs import road_input
         return road_input.contact_tables(road, self.x_front0_m(), self.speed_m_s(), self.wheelbase_m(),
-                                         self.params["solver.time_step_s"], end_time_s)
+                                         self.params["solver.time_step_s"], end_time_s, level_tail)
 
     def contact_roads(self, road, end_time_s: float):
         """(front, rear) :class:`mbs.road_input.ContactRoad`: the same input in the piecewise form the

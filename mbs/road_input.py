@@ -24,14 +24,30 @@ def _time_grid(time_step_s: float, end_time_s: float) -> np.ndarray:
     return np.arange(0.0, end_time_s + 2.5 * time_step_s, time_step_s)
 
 
+def _level_tail(grid: np.ndarray, road, x_last0_m: float, speed_m_s: float) -> np.ndarray:
+    """``grid`` without the samples after the contact that starts at ``x_last0_m`` (the last one over the
+    road) is two samples past the road's end, but its last: there the road is level (mbs.roads.base), so
+    the last sample stands for them in a piecewise-linear table (the same input at every time, without
+    sampling the road at every step of a long run-out: about 100 B a step while building)."""
+    x_end = getattr(road, "x_end", None)
+    if x_end is None or not speed_m_s > 0 or not np.isfinite(x_end):
+        return grid
+    j = int(np.searchsorted(grid, (x_end - x_last0_m) / speed_m_s, side="right")) + 1
+    return np.concatenate([grid[:j + 1], grid[-1:]]) if j < grid.size - 2 else grid
+
+
 def contact_tables(road, x_front0_m: float, speed_m_s: float, wheelbase_m: float, time_step_s: float,
-                   end_time_s: float):
+                   end_time_s: float, level_tail: bool = False):
     """(t, z, dz/dt) with z and dz/dt of shape (2, n): front and rear contact point, one road track.
 
     The front contact is at ``x_front0_m`` at t = 0, the rear one a wheelbase behind it. Sampling at the
-    time step makes the tabulated input exact at every step time.
+    time step makes the tabulated input exact at every step time. ``level_tail``: the run-out after both
+    contacts left the road is one segment (:func:`_level_tail`; for a piecewise-linear use of the table,
+    not for a solver that wants every step).
     """
     t = _time_grid(time_step_s, end_time_s)
+    if level_tail:
+        t = _level_tail(t, road, x_front0_m - wheelbase_m, speed_m_s)
     x_front = x_front0_m + speed_m_s * t
     x_rear = x_front - wheelbase_m
     z = np.vstack([road.height(x_front), road.height(x_rear)])
@@ -135,6 +151,7 @@ def contact_road(road, x0_m: float, speed_m_s: float, time_step_s: float, end_ti
             mid = x0_m + speed_m_s * (0.5 * (t[:-1] + t[1:]) + lead)    # inside the segment: its own slope
             rate = speed_m_s * road.slope(mid)
             return ContactRoad(t, z, rate, rate.copy()).simplified()
+    grid = _level_tail(grid, road, x0_m, speed_m_s)         # simplified() would merge that tail anyway
     x = x0_m + speed_m_s * grid
     return ContactRoad.from_table(grid, road.height(x), speed_m_s * road.slope(x))
 

@@ -165,3 +165,25 @@ def test_a_closing_step_of_clock_rounding_is_dropped_and_a_real_one_kept():
     assert np.array_equal(t2, t) and np.array_equal(ch2["a"], ch["a"])
     t3, ch3 = drop_clock_residue(t, ch)
     assert t3 is t and ch3 is ch
+
+
+@pytest.mark.parametrize("x0, speed, end", [(-3.0, 4.0, 20.0), (0.0, 1.5, 80.0), (-0.5, 0.3, 30.0)])
+def test_the_level_run_out_is_one_segment_and_the_input_is_the_same(x0, speed, end):
+    """After both contacts left a road (level beyond its end, mbs.roads.base) the table keeps one segment
+    for the run-out instead of a sample a step: the compiled input (the simplified piecewise road) and the
+    input channel (np.interp of the table) are the same to the last bit at every step time."""
+    from mbs import runs
+    rd = runs.road("cosine-bump:x0=1:length=2")
+    wheelbase = 2.5
+    full = road_input.contact_tables(rd, x0, speed, wheelbase, H, end)
+    tail = road_input.contact_tables(rd, x0, speed, wheelbase, H, end, level_tail=True)
+    assert tail[0].size < full[0].size and tail[0][-1] == full[0][-1]
+    for i in range(2):
+        a = road_input.ContactRoad.from_table(full[0], full[1][i], full[2][i])
+        b = road_input.ContactRoad.from_table(tail[0], tail[1][i], tail[2][i])
+        for k in ("t", "z", "rate_start", "rate_end"):
+            assert np.array_equal(getattr(a, k), getattr(b, k)), (i, k)
+        assert np.array_equal(np.interp(full[0], tail[0], tail[1][i]), full[1][i])
+    front = road_input.ContactRoad.from_table(full[0], full[1][0], full[2][0])
+    one = road_input.contact_road(rd, x0, speed, H, end)                    # one contact: the same tail
+    assert all(np.array_equal(getattr(one, k), getattr(front, k)) for k in ("t", "z", "rate_start", "rate_end"))

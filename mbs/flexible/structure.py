@@ -9,7 +9,9 @@ structure's module), so that a changed input or a changed algorithm can never hi
 Location: ``$TRACTOR_RIDE_CACHE/structures`` or ``~/.cache/tractor-ride/structures``;
 ``TRACTOR_RIDE_CACHE=off`` disables it. A damaged entry is ignored and rebuilt. The entry holds what a run
 needs (mode basis, FFRF matrices, interfaces, mass properties, build record), not the full FE matrices:
-:attr:`ReducedBody.K` and ``.M`` are assembled again when a check asks for them.
+:attr:`ReducedBody.K` and ``.M`` are assembled again when a check asks for them. One process builds an
+entry at a time (:func:`build_lock`); a structure's static and fixed-interface modes are kept as their own
+entry (:func:`pool_key`), from which the same structure with fewer modes is reduced.
 """
 
 from __future__ import annotations

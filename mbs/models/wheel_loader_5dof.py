@@ -151,7 +151,7 @@ def _assemble(model: WheelLoader5DOF, road, end_time_s: float, pre: float) -> Sy
     suspensions = {}
     bodies = {"tractor body": (b_tractor, np.zeros(3)), "boom": (b_boom, np.array([l2 + lfl, 0.0, 0.0]))}
     # road height and rate under the front and rear contact on the solver's time grid (exact at every step)
-    tables = model.contact_tables(road, end_time_s) if road is not None else None
+    tables = model.contact_tables(road, end_time_s, level_tail=True) if road is not None else None
     for i, (side, x, F_susp, F_tyre) in enumerate((
             ("front", a, loads.front_suspension_N, loads.front_tyre_N),
             ("rear", -b, loads.rear_suspension_N, loads.rear_tyre_N))):
