@@ -97,3 +97,25 @@ def test_the_curve_tables_are_converged_to_125_hz(tmp_path):
     moved = np.abs(a - b)
     assert np.max(moved[:, :-1]) < 0.2
     assert np.max(moved[:, -1]) < 0.6
+
+
+def test_the_progressive_cushion_costs_isolation_at_20_to_31_5_hz(tmp_path):
+    """docs/tractor.md: the progressive cushion alone, without rows to cross, costs 3-6 dB of isolation at
+    20-31.5 Hz against a linear one. Switched: the cushion linear about the driver's static compression with
+    the formula's tangent there (the same static position and small-motion stiffness, no progressivity; no
+    tension below its zero-force point, which the driver's motion does not reach), whole rough track.
+    Measured: cabin floor -> seat +0.1 / -1.6 / -2.6 dB shipped, -3.2 / -6.4 / -8.6 dB linear."""
+    from mbs.models.tractor import characteristics
+    p = models.load_params("tractor")
+    k0, d1 = CUSHION[:2]
+    d_s = float(characteristics.seat_cushion(p).static_deflection(p["driver.mass_kg"] * G))
+    assert 0.0105 < d_s < 0.0110                                   # 10.7 mm
+    k_t = k0 * (1 + 3 * (d_s / d1) ** 2)                             # dF/dd of the formula at d_s
+    d_zero = d_s - k0 * d_s * (1 + (d_s / d1) ** 2) / k_t           # where the tangent line reaches 0 N
+    path = tmp_path / "cushion_linear.csv"
+    path.write_text("deflection_m,force_N\n-0.02,0.0\n" + f"{d_zero!r},0.0\n" + f"0.04,{k_t * (0.04 - d_zero)!r}\n")
+    band = (20.0, 25.0, 31.5)
+    shipped = increments({}, band, whole_track=True)
+    linear = increments({"seat.cushion_curve": str(path)}, band, whole_track=True)
+    for b, s, lin in zip(band, shipped, linear):
+        assert s - lin > 2.5, (b, s, lin)
