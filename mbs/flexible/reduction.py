@@ -311,15 +311,19 @@ class ModePool:
         return self.modes.shape[1]
 
 
-def mode_pool(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str) -> ModePool:
-    """Static modes of every interface except ``reference`` and the lowest ``n_modes`` fixed-interface
-    modes (see the module text)."""
-    t0 = time.perf_counter()
+def _check_reference(interfaces: list[Interface], reference: str) -> None:
     names = [f.name for f in interfaces]
     if reference not in names:
         raise InputError(f"reference interface '{reference}' is not one of {names}")
     if interfaces[names.index(reference)].n_masters != 6:
         raise InputError(f"reference interface '{reference}' needs 6 masters (it carries the floating frame)")
+
+
+def mode_pool(K, M, nodes_xyz, interfaces: list[Interface], n_modes: int, reference: str) -> ModePool:
+    """Static modes of every interface except ``reference`` and the lowest ``n_modes`` fixed-interface
+    modes (see the module text)."""
+    t0 = time.perf_counter()
+    _check_reference(interfaces, reference)
     n = K.shape[0]
     co = coordinates(n, nodes_xyz, interfaces)
     Q = co.Q
@@ -371,9 +375,7 @@ def craig_bampton_and_pool(K, M, nodes_xyz, interfaces: list[Interface], n_modes
         pool = mode_pool(K, M, nodes_xyz, interfaces, n_modes, reference)
         timings = dict(pool.timings_s)
     else:
-        names = [f.name for f in interfaces]
-        if reference not in names:
-            raise InputError(f"reference interface '{reference}' is not one of {names}")
+        _check_reference(interfaces, reference)
         timings = {"factorise": 0.0, "static_modes": 0.0, "eigenmodes": 0.0}
     t3 = time.perf_counter()
     static = pool.static

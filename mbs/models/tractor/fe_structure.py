@@ -155,9 +155,7 @@ class FEStructure:
         key = ST.cache_key(p, self.TRACTOR_KEYS, fp, type(self).__module__) + "-rigid-twin"
 
         def build():
-            boxes, _, sm = self.mesh(p, fp)
-            masses, _, node_sets = self._calibrated(p, fp, sm, boxes)
-            _, M = ST.assemble_structure(sm, boxes, self.SMEARED, node_sets, masses)
+            sm, _, M = self._assembled(p, fp)
             return rigid_body_properties(M, sm.nodes)
         return ST.cached_value(self._twin_cache, key, build)
 
@@ -187,12 +185,16 @@ class FEStructure:
         r = self.RIGID
         return self.calibrate_nonstructural(fp, sm, boxes, p[f"{r}.mass_kg"], p[f"{r}.cg_x_m"], p[f"{r}.cg_z_m"])
 
+    def _assembled(self, p, fp):
+        """(mesh, K, M) of the full FE model: mesh, calibration of the non-structural masses, assembly."""
+        boxes, _, sm = self.mesh(p, fp)
+        masses, _, node_sets = self._calibrated(p, fp, sm, boxes)
+        return (sm, *ST.assemble_structure(sm, boxes, self.SMEARED, node_sets, masses))
+
     def full_matrices(self, p, fp):
         """Stiffness and mass matrix of the full FE model (mesh, calibration and assembly again: what a
         structure loaded from the disk cache does not keep)."""
-        boxes, _, sm = self.mesh(p, fp)
-        masses, _, node_sets = self._calibrated(p, fp, sm, boxes)
-        return ST.assemble_structure(sm, boxes, self.SMEARED, node_sets, masses)
+        return self._assembled(p, fp)[1:]
 
     def _build(self, p, fp) -> ReducedBody:
         t0 = time.perf_counter()
