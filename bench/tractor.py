@@ -5,7 +5,7 @@ tolerance 1e-8 reference in the same process.
 
 With ``--iso5008`` instead: an ISO 5008 ride of the spectrum studies (mbs/studies/tractor_rides.py, the whole
 ride window; ``--track rough`` or ``smooth``) at the study file's settings (data/studies/tractor_iso5008.toml)
-against the settings before session 7 (h = 0.75 ms, Newton relTol 1e-4), run alternately in the same
+against the settings before session 9 (h = 0.95 ms, relTol 1e-6, a Jacobian after 8 modified Newton iterations), run alternately in the same
 process (``--repeat`` pairs), with the real-time factors (wall time of the integration, as the ride summary's
 ``real_time_factor``, and CPU time), their ratio, the largest band-level difference between the two and the
 seat's a_w, VDV and MTVV of each; ``--reference`` adds a run at 0.25 ms and relTol 1e-8 and each setting's
@@ -30,13 +30,14 @@ def run(mode, duration):
     return runs.model("tractor", force_elements=mode).ride("bump-track", duration_s=duration).wall_time_s
 
 
-# the ISO 5008 spectrum rides before session 7 (session 6: 0.75 ms, relTol 1e-4)
-ISO_OLD = {"time_step_s": 0.00075, "relative_tolerance": 1e-4}
+# the ISO 5008 spectrum rides before session 9 (session 7-8: 0.95 ms, relTol 1e-6, Exudyn's default of a
+# Jacobian update after 8 modified Newton iterations)
+ISO_OLD = {"time_step_s": 0.00095, "relative_tolerance": 1e-6, "jacobian_update_iterations": 8}
 # the fine reference of the band-level check
-ISO_REFERENCE = {"time_step_s": 0.00025, "relative_tolerance": 1e-8}
+ISO_REFERENCE = {"time_step_s": 0.00025, "relative_tolerance": 1e-8, "jacobian_update_iterations": 8}
 
 
-def iso_ride(track, step, tol):
+def iso_ride(track, step, tol, jacobian_update_iterations):
     """The ``track`` ride of the spectrum study with these settings: (band levels, seat Wk metrics,
     integration wall s, CPU s, T)."""
     from mbs import comfort
@@ -48,7 +49,8 @@ def iso_ride(track, step, tol):
     rd = runs.road(case["road"])
     window = TR.ride_window(p, rd.length_m, case["run_out_s"])
     m = runs.model("tractor", {"ride.speed_km_h": case["speed_km_h"], "solver.time_step_s": step,
-                               "solver.newton_relative_tolerance_ratio": tol})
+                               "solver.newton_relative_tolerance_ratio": tol,
+                               "solver.newton_jacobian_update_iterations_count": jacobian_update_iterations})
     system = m.build(rd, window[1])
     try:
         settings = m.solver_settings(window[1])
@@ -71,11 +73,13 @@ def iso_ride(track, step, tol):
 def iso5008(track: str, repeat: int, reference: bool) -> dict:
     from mbs.studies import tractor_rides as TR
     s = TR.settings()
-    new = {"time_step_s": s["comfort.time_step_s"], "relative_tolerance": s["comfort.newton_relative_tolerance_ratio"]}
+    new = {"time_step_s": s["comfort.time_step_s"], "relative_tolerance": s["comfort.newton_relative_tolerance_ratio"],
+           "jacobian_update_iterations": int(runs.params("tractor")["solver.newton_jacobian_update_iterations_count"])}
     runs_ = {"old": [], "new": []}
     for _ in range(repeat):                      # alternately, so both see the same load
         for name, cfg in (("old", ISO_OLD), ("new", new)):
-            runs_[name].append(iso_ride(track, cfg["time_step_s"], cfg["relative_tolerance"]))
+            runs_[name].append(iso_ride(track, cfg["time_step_s"], cfg["relative_tolerance"],
+                                        cfg["jacobian_update_iterations"]))
     T = runs_["new"][0][4]
     best = {k: (min(r[2] for r in v), min(r[3] for r in v)) for k, v in runs_.items()}
     lv = {k: v[0][0] for k, v in runs_.items()}
@@ -93,7 +97,7 @@ def iso5008(track: str, repeat: int, reference: bool) -> dict:
            "seat_Wk_new_over_old_percent": {m: round(100 * (seat["new"][m] / seat["old"][m] - 1), 4)
                                             for m in seat["new"]}}
     if reference:
-        ref, ref_seat = iso_ride(track, ISO_REFERENCE["time_step_s"], ISO_REFERENCE["relative_tolerance"])[:2]
+        ref, ref_seat = iso_ride(track, *ISO_REFERENCE.values())[:2]
         out["reference"] = ISO_REFERENCE
         for k in lv:
             err = {ch: float(np.max(np.abs(lv[k][ch] - ref[ch]))) for ch in ref}

@@ -130,15 +130,21 @@ def _quiet():
 def settings(time_step_s: float = 1e-3, end_time_s: float = 1.0, relative_tolerance: float = 1e-8,
              spectral_radius: float = 0.9, sensor_period_s: float | None = None) -> "exu.SimulationSettings":
     s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = max(1, int(round(end_time_s / time_step_s)))
-    s.timeIntegration.endTime = end_time_s
+    # steps of exactly time_step_s: the last one ends at or just past end_time_s (1.5 ms into 29.5 s), so the
+    # record's rate is 1/time_step_s, which validation resamples by a ratio of integers
+    n = max(1, run_steps(end_time_s, time_step_s))
+    s.timeIntegration.numberOfSteps = n
+    s.timeIntegration.endTime = end_time_s if abs(n * time_step_s - end_time_s) <= 1e-9 * max(1.0, end_time_s) \
+        else n * time_step_s
     s.timeIntegration.verboseMode = 0
     s.timeIntegration.newton.relativeTolerance = relative_tolerance
     s.timeIntegration.newton.absoluteTolerance = 1e-10
     s.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
     s.timeIntegration.generalizedAlpha.computeInitialAccelerations = True
     s.solution.file.write = False
-    s.solution.sensors.writePeriod = time_step_s if sensor_period_s is None else sensor_period_s
+    # a sensor sample every step: a period of exactly the step can skip one to round-off
+    every_step = s.timeIntegration.endTime / n * (1.0 - 1e-6)
+    s.solution.sensors.writePeriod = every_step if sensor_period_s is None else sensor_period_s
     s.parallel.numberOfThreads = 1
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     s.show.computationTime = False

@@ -90,6 +90,9 @@ def test_oscillation_after_peak():
     assert r["frequency_hz"] == pytest.approx(1.5, rel=1e-4)
     assert r["fft_frequency_hz"] == pytest.approx(1.5, rel=0.02)
     assert r["t_peak_s"] == pytest.approx(3.0)
+    assert r["cycles"] == pytest.approx(4.0 * 1.5, rel=1e-4)            # 4 s of a 1.5 Hz ring
+    short = frequency_after_peak(t, x, 0.2)                              # 0.2 s: 0.3 of a period
+    assert short["cycles"] == pytest.approx(short["duration_s"] * short["frequency_hz"]) and short["cycles"] < 0.5
 
 
 def test_bad_input():

@@ -37,7 +37,10 @@ def test_speed_profile_from_file_reaches_the_bump_later(tmp_path):
     p = runs.params("tractor")
     s_const, _ = T.travel(p, np.array([first(const)]))
     s_slow, _ = T.travel(p, t, ([0, 1, 2, 30], [6, 6, 3, 3]))
-    assert first(slow) == pytest.approx(np.interp(s_const[0], s_slow, t), abs=0.003)
+    # each first crossing is read on the sample grid (one step h each); at half the speed the constant run's
+    # h of travel takes 2 h: together up to 3 h
+    h = p["solver.time_step_s"]
+    assert first(slow) == pytest.approx(np.interp(s_const[0], s_slow, t), abs=3 * h)
     assert first(slow) > first(const) + 0.05
     bad = tmp_path / "bad.csv"
     bad.write_text("time_s,speed_km_h\n0,6\n1,-1\n")

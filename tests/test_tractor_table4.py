@@ -128,9 +128,11 @@ def test_spring_damper_ringing_after_the_big_bumps_is_the_cabin_on_its_rear_stop
 
 
 def test_the_rigid_rings_spring_damper_ringing_after_the_big_bumps_is_the_stops_too(tmp_path):
-    """With the rigid ring the rear spring-dampers ring at 2.96 / 3.03 Hz after the front big bump and 3.61 Hz
-    after the rear one (free ringing; paper 2.39 / 2.38 and 2.83 / 2.79 Hz); with the same spring-damper linear
-    (no stops) at 2.63 / 2.55 Hz and 2.51 / 2.78 Hz."""
+    """With the rigid ring the rear spring-dampers ring freely at 3.61 Hz after the rear big bump (paper 2.83 /
+    2.79 Hz), and at 2.51 / 2.78 Hz with the same spring-damper linear (no stops), at every step from 1 to 2 ms.
+    After the front big bump the window ends 0.13 s after the peak, where the rear axle's passage begins: a
+    third of a period. The estimate there follows the step (linear spring-damper, left: 2.60 / 2.65 / 3.02 /
+    2.69 / 2.66 Hz at 1 / 1.25 / 1.5 / 1.75 / 2 ms), so it is not compared; the window's ``cycles`` says so."""
     from mbs.curves import read_curve
     p = models.load_params("tractor")
     k0 = float(read_curve(p["rear_spring_damper.stiffness_curve"]).slope(0.0)[0])
@@ -141,8 +143,8 @@ def test_the_rigid_rings_spring_damper_ringing_after_the_big_bumps_is_the_stops_
     shipped = _table4(ring, loc=None)
     linear = _table4(dict(ring, **{"rear_spring_damper.stiffness_curve": str(path)}), loc=None)
     for loc, paper in SPRING_DAMPER_SIM_HZ.items():
-        assert shipped[loc]["front axle, big"]["frequency_hz"] > 1.2 * paper["front axle, big"], loc      # 2.96 / 3.03
         assert shipped[loc]["rear axle, big"]["after_input"]["frequency_hz"] > 1.2 * paper["rear axle, big"], loc  # 3.61
-        assert linear[loc]["front axle, big"]["frequency_hz"] == pytest.approx(paper["front axle, big"], rel=0.12), loc
         assert linear[loc]["rear axle, big"]["after_input"]["frequency_hz"] == pytest.approx(
             paper["rear axle, big"], rel=0.15), loc                                                  # 2.51 / 2.78
+        for run in (shipped, linear):                                   # measured 0.35-0.43 periods
+            assert run[loc]["front axle, big"]["cycles"] < 0.5, loc

@@ -276,8 +276,10 @@ def frequency_after_peak(t, x, duration_s: float | None = None, *, input_end_s: 
 
     Returns dict(frequency_hz = f_d of the followed oscillation, damping_ratio, natural_frequency_hz,
     energy_share, growing, second, comparable, compared, fft_frequency_hz (model-free cross-check), t_peak_s,
-    duration_s, forced_s (0 without ``input_end_s`` or when the peak comes after it), after_input,
-    pencil = the full matrix_pencil result).
+    duration_s, cycles (duration_s x frequency_hz: periods of the followed oscillation in the window; below
+    one the fit extrapolates a frequency from part of a period, and a small change of the record, such as
+    the time step of the run, can move it by 10 % or more), forced_s (0 without ``input_end_s`` or when the
+    peak comes after it), after_input, pencil = the full matrix_pencil result).
     """
     ts, xs = oscillation_after_peak(t, x, duration_s)
     forced_s = 0.0 if input_end_s is None else max(0.0, float(input_end_s) - float(ts[0]))
@@ -317,6 +319,7 @@ def frequency_after_peak(t, x, duration_s: float | None = None, *, input_end_s: 
         "fft_frequency_hz": ff["frequency_hz"],
         "t_peak_s": float(ts[0]),
         "duration_s": float(ts[-1] - ts[0]),
+        "cycles": float(ts[-1] - ts[0]) * float(dom["frequency_hz"]),
         "forced_s": forced_s,
         "after_input": after_input,
         "pencil": mp,
