@@ -92,20 +92,29 @@ def overlay_figure(out, twin, flex, extra=None) -> str:
     return "![rigid against flexible, bump track](tractor_flexible_bump.png)"
 
 
+# the upper end of ISO 2631-1's whole-body range: a flexible structure's raw peak can be a burst above it (the FE
+# cabin's floor: 18.9-20.9 m/s2 over steps of 0.5-2 ms), which the time step does not converge; below it the peak
+# does (17.79-17.80 m/s2 over 1-2 ms; docs/flexible_cabin.md)
+PEAK_BAND_HZ = 80.0
+
+
 def metrics_table(out, twin, flex, stem="tractor_flexible_bump_metrics", label="flexible") -> tuple[str, list]:
     from validation.metrics import compare
+    from validation.processing import ProcessingChain
+    band = ProcessingChain(lowpass_hz=PEAK_BAND_HZ)
     t = np.asarray(twin["time_s"])
     rows = []
     for ch, name in CHANNEL_LABELS.items():
         a, b = np.asarray(twin[f"{ch}_az_m_s2"]), np.asarray(flex[f"{ch}_az_m_s2"])
         m = compare(t, a, b)
+        pa, pb = (float(np.max(np.abs(band.apply(t, x)[1]))) for x in (a, b))
         rows.append([name, twin["peak_m_s2"][ch], flex["peak_m_s2"][ch],
                      100 * (flex["peak_m_s2"][ch] / twin["peak_m_s2"][ch] - 1), 100 * m["r"],
                      m["peak_correlation_pct"], m["frequency_correlation_pct"], m["sprague_geers"]["c"],
-                     m["iso18571"]["rating"], m["iso18571"]["grade"]])
+                     m["iso18571"]["rating"], m["iso18571"]["grade"], 100 * (pb / pa - 1)])
     header = ["channel", "twin peak [m/s2]", f"{label} peak [m/s2]", "peak change [%]", "R [%]",
               "peak correlation [%]", "frequency correlation [%]", "Sprague-Geers C", "ISO/TS 18571 rating",
-              "grade"]
+              "grade", f"peak change below {PEAK_BAND_HZ:g} Hz [%]"]
     style.write_csv(out / f"{stem}.csv", header, rows)
     return (style.markdown_table(header, rows)
             + f"\n\nThe rigid twin plays the 'measured' curve in the validation module's metrics "
@@ -315,7 +324,10 @@ def cabin_conclusion(mstat, cabin_rows, both_rows, res) -> str:
            f"(the '{mstat['cabin_max_mode_shape']}' mode); on the bump track the cabin peaks at the mounts change by "
            f"{min(cab):+.1f} to {max(cab):+.1f} %, the cabin floor by {by['cabin floor'][3]:+.1f} % and the seat by "
            f"{by['seat'][3]:+.1f} % (body and cabin flexible: floor {bb['cabin floor'][3]:+.1f} %, seat "
-           f"{bb['seat'][3]:+.1f} %)."]
+           f"{bb['seat'][3]:+.1f} %). Below {PEAK_BAND_HZ:g} Hz, the top of ISO 2631-1's whole-body range, the "
+           f"cabin floor's peak changes by {by['cabin floor'][10]:+.1f} % ({bb['cabin floor'][10]:+.1f} % with both "
+           "flexible): the raw floor peak is a burst of the FE cabin's higher modes, which the time step does not "
+           "converge (docs/flexible_cabin.md, 'Time step')."]
     if "iso5008-flexible-cabin" in res:
         tw, fc = res["iso5008-rigid-twin"]["seat_Wk"]["aw_m_s2"], res["iso5008-flexible-cabin"]["seat_Wk"]["aw_m_s2"]
         out.append(f"- **Flexible cabin on the ISO 5008 rough track**: seat a_w {fc:.3f} against {tw:.3f} m/s2 "
