@@ -21,3 +21,19 @@ def test_outside_the_tolerance_is_not_matched():
              {"frequency_hz": 2.0, "description": "tractor body heave"}]
     got = match_table6(modes, PAPER[:2])
     assert got[0][1] is None and got[1][1] is None                       # 2.0 is 20 % below 2.5
+
+
+def test_table4_marks_a_window_shorter_than_one_period(tmp_path):
+    """'~' on a cell whose window after the peak holds less than one period of the followed oscillation."""
+    import csv
+
+    from mbs.report.tractor import paper_table4
+    from mbs.report.tractor_tyres import table4
+    from mbs.studies import tractor_tyres as TT
+    locs = paper_table4()
+    est = {loc["location"]: {p: {"frequency_hz": f, "energy_share": 1.0, "comparable": False, "forced_s": 0.0,
+                                 "after_input_hz": None, "cycles": 0.4 if p == "front axle, big" else 3.0}
+                             for p, f in loc["sim_Hz"].items()} for loc in locs}
+    table4(tmp_path, {tm: {"bump": {"frequency_after_peak": est}} for tm in TT.TYRE_MODELS})
+    rows = list(csv.reader((tmp_path / "tractor_tyre_models_table4.csv").open()))[1:]
+    assert rows and all(("~" in row[4]) is (row[1] == "front axle, big") for row in rows)

@@ -155,6 +155,26 @@ def test_compare_bump_passage_like_table4():
     assert r["peak_time_shift_s"] == pytest.approx(0.02 + (1 / 2.66 - 1 / 2.34) / 4, abs=0.01)
     assert 0 < r["iso18571"]["rating"] < 1
     assert r["r"] < 1
+    assert not r["frequency_after_peak"]["short"]                   # about 15 periods after each peak
+
+
+def test_a_window_shorter_than_one_period_after_the_peak_is_flagged_in_table4():
+    """Table 4's cell carries '~' when a curve's window after its peak holds less than one period of the
+    oscillation it follows; with a window of several periods it does not."""
+    from validation.tables import paper_tables
+    fs = 500.0
+    t = np.arange(int(8 * fs)) / fs
+    meas, sim = bump_response(t, 1.0, 2.34, 0.08, 3.0), bump_response(t, 1.02, 2.66, 0.08, 2.7)
+    peak = t[np.argmax(np.abs(sim))]
+    cells = {}
+    for name, end in (("short", peak + 0.15), ("long", 7.5)):      # 0.15 s: 0.4 of a 2.66 Hz period
+        r = compare(t, meas, sim, window=(0.5, end))
+        cells[name] = r
+        assert r["frequency_after_peak"]["short"] is (name == "short")
+    res = {"windows": {"seat": {"a": cells["short"], "b": cells["long"]}}, "whole": {"seat": cells["long"]},
+           "event_labels": ["a", "b"]}
+    row = paper_tables(res)[1].rows[0]
+    assert row[1].endswith("~") and not row[2].endswith("~")
 
 
 def test_compare_identical_and_bad_input():

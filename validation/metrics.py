@@ -201,7 +201,7 @@ def _frequency(t, x, duration_s, label, input_end_s=None):
         r = frequency_after_peak(t, x, duration_s, input_end_s=input_end_s)
         free = r["after_input"]
         return r["frequency_hz"], {**{k: r[k] for k in ("energy_share", "growing", "second", "comparable",
-                                                         "damping_ratio", "forced_s")},
+                                                         "damping_ratio", "forced_s", "cycles")},
                                    "after_input_hz": None if free is None else free["frequency_hz"]}
     except InputError as exc:
         reason = str(exc).split(": ", 1)[-1].replace(" (or give a higher order)", "")
@@ -239,7 +239,8 @@ def compare(
     frequency_sim_hz (damped frequency f_d of the oscillation after the largest peak, matrix
     pencil), frequency_correlation_pct, frequency_after_peak (per curve the followed oscillation's energy
     share, the second one, ``comparable`` when the window holds two of similar weight, ``forced`` when a
-    curve's peak comes before ``input_end_s``:
+    curve's peak comes before ``input_end_s``, ``short`` when a curve's window after the peak holds less than
+    one period of the oscillation it follows (``cycles``):
     :func:`mbs.analysis.frequency.frequency_after_peak`), sprague_geers {m, p, c}, russell {m, p, c}, theil_u, nrmse
     (RMSE / range of the measured curve unless ``nrmse_norm``), iso18571 {corridor, phase,
     magnitude, slope, rating, grade} (measured = test T, simulated = CAE C).
@@ -264,7 +265,8 @@ def compare(
         fsim, ds = _frequency(t, c, frequency_duration_s, labels[1], input_end_s)
         fcorr = frequency_correlation_pct(fe, fsim)
         fdetail = {"measured": de, "simulated": ds, "comparable": de["comparable"] or ds["comparable"],
-                   "forced": bool(de["forced_s"] > 0 or ds["forced_s"] > 0)}
+                   "forced": bool(de["forced_s"] > 0 or ds["forced_s"] > 0),
+                   "short": bool(min(de["cycles"], ds["cycles"]) < 1.0)}
     else:
         fe = fsim = fcorr = fdetail = None
     iso = _iso.iso18571_rating(dt, m, c, dtw_max_samples=iso_dtw_max_samples)

@@ -64,7 +64,9 @@ def paper_tables(results: dict) -> list[Table]:
     t4 = Table("table4_frequency", "Frequency after the peak, exp / sim [Hz] and correlation [%] (paper Table 4; "
                "* the window after the peak holds a second oscillation with at least half the energy of the "
                "followed one; + a curve's largest peak comes while the axle is still on the obstacle, so its "
-               "window after the peak starts with the forced response)",
+               "window after the peak starts with the forced response; ~ a curve's window after the peak holds "
+               "less than one period of the oscillation it follows, so the estimate extrapolates and a small "
+               "change of the record can move it by 10 % or more)",
                ["location"] + [f"{e}: exp / sim [Hz]" for e in events] + [f"{e}: corr. [%]" for e in events], [])
     t5 = Table("table5_r", "R over each passage and over the whole run [%] (paper Table 5)",
                ["location"] + events + ["whole run"], [])
@@ -79,7 +81,8 @@ def paper_tables(results: dict) -> list[Table]:
             m = per_event[e]
             fe, fs = m["frequency_exp_hz"], m["frequency_sim_hz"]
             fd = m.get("frequency_after_peak") or {}
-            two = ("*" if fd.get("comparable") else "") + ("+" if fd.get("forced") else "")
+            two = (("*" if fd.get("comparable") else "") + ("+" if fd.get("forced") else "")
+                   + ("~" if fd.get("short") else ""))
             freq.append(None if fe is None or fs is None else f"{fe:.2f} / {fs:.2f}{two}")
         t4.rows.append([ch] + freq + [per_event[e]["frequency_correlation_pct"] for e in events])
         t5.rows.append([ch] + [100 * per_event[e]["r"] for e in events] + [100 * whole[ch]["r"]])

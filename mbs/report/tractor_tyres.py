@@ -67,7 +67,8 @@ def table4(out: Path, r: dict) -> str:
     """The frequency after each passage's peak (paper Table 4) of every tyre model beside the paper's
     simulated (Adams) and measured values; '*' marks a window holding a second oscillation of comparable
     weight, where the estimate may follow either; '+' a peak while the axle is still on the obstacle, with
-    the free ringing after the axle left beside it (counted separately)."""
+    the free ringing after the axle left beside it (counted separately); '~' a window after the peak shorter
+    than one period of the followed oscillation."""
     rows, hits = [], {tm: [0, 0] for tm in TT.TYRE_MODELS}
     free_hits = {tm: 0 for tm in TT.TYRE_MODELS}
     for loc in paper_table4():
@@ -81,7 +82,8 @@ def table4(out: Path, r: dict) -> str:
                 f = est["frequency_hz"]
                 hits[tm][1] += 1
                 hits[tm][0] += abs(f - f_sim) <= FREQUENCY_TOLERANCE * f_sim
-                cell = f"{f:.2f}{'*' if est['comparable'] else ''} ({100 * (f / f_sim - 1):+.0f} %)"
+                mark = ("*" if est["comparable"] else "") + ("~" if est.get("cycles", 1.0) < 1.0 else "")
+                cell = f"{f:.2f}{mark} ({100 * (f / f_sim - 1):+.0f} %)"
                 free = est.get("after_input_hz") if est.get("forced_s", 0.0) > 0 else None
                 if free is not None:
                     cell = f"{f:.2f}+ ({100 * (f / f_sim - 1):+.0f} %); free {free:.2f} ({100 * (free / f_sim - 1):+.0f} %)"
@@ -101,7 +103,9 @@ def table4(out: Path, r: dict) -> str:
             "'+': that peak comes while the axle's contact point is still on the obstacle, so the window starts "
             "with the forced climb, not a free decay; 'free' is the same estimate from the moment the contact point "
             f"leaves the obstacle. Counting the free ringing where the peak is forced: {count_free} within "
-            f"{100 * FREQUENCY_TOLERANCE:g} %. "
+            f"{100 * FREQUENCY_TOLERANCE:g} %. '~': the window after the peak, which ends where the next passage's "
+            "begins, holds less than one period of the followed oscillation, so the estimate extrapolates and moves "
+            "with small changes of the run (the time step: docs/tyres.md). "
             "Why the enveloped tyre rings at about twice the paper's frequency after the big bump's front passage "
             "(its contact pinned to the road, switched in a test): docs/tyres.md.")
 

@@ -77,12 +77,13 @@ def _table4(res, p, rd) -> dict:
     """Paper Table 4's metric on this run alone: per cabin-mount location and passage, the frequency of
     the oscillation followed after the largest peak, its energy share, whether a second one is comparable,
     how long the axle was still on the obstacle after the peak (``forced_s``) and then the frequency of the
-    free ringing after it left (``after_input_hz``, None when the peak came after)."""
+    free ringing after it left (``after_input_hz``, None when the peak came after), and the periods of the
+    followed oscillation in the window (``cycles``)."""
     out = {}
     for loc, per in frequencies_after_passages("bump-track", res.time_s, res.channels, p, rd).items():
         out[loc] = {e: None if r is None else {
             "frequency_hz": r["frequency_hz"], "energy_share": r["energy_share"], "comparable": bool(r["comparable"]),
-            "forced_s": r["forced_s"],
+            "forced_s": r["forced_s"], "cycles": r["cycles"],
             "after_input_hz": None if r["after_input"] is None else r["after_input"]["frequency_hz"]}
             for e, r in per.items()}
     return out
