@@ -97,7 +97,8 @@ def iso5008(track: str, repeat: int, reference: bool) -> dict:
            "seat_Wk_new_over_old_percent": {m: round(100 * (seat["new"][m] / seat["old"][m] - 1), 4)
                                             for m in seat["new"]}}
     if reference:
-        ref, ref_seat = iso_ride(track, *ISO_REFERENCE.values())[:2]
+        ref, ref_seat = iso_ride(track, ISO_REFERENCE["time_step_s"], ISO_REFERENCE["relative_tolerance"],
+                                 ISO_REFERENCE["jacobian_update_iterations"])[:2]
         out["reference"] = ISO_REFERENCE
         for k in lv:
             err = {ch: float(np.max(np.abs(lv[k][ch] - ref[ch]))) for ch in ref}

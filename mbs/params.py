@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Mapping
 
 from mbs.errors import InputError
-from mbs.readers.toml_tables import (FILE, FILE_WHEN_USED, NONNEGATIVE, POSITIVE, REAL, check_value, choice, read_toml,
-                                     value_tables)
+from mbs.readers.toml_tables import (FILE, FILE_WHEN_USED, INTEGER, NONNEGATIVE, POSITIVE, REAL, check_value, choice,
+                                     read_toml, value_tables)
 
 # Unit suffixes a numeric key may end with. The unit is part of the name so that a reader of the
 # file (or of a --set override) never has to guess it.
@@ -30,8 +30,9 @@ UNIT_SUFFIXES = (
 
 # Constraint kinds of a schema entry (mbs.readers.toml_tables): POSITIVE (> 0: masses, stiffnesses,
 # lengths that are magnitudes), NONNEGATIVE (>= 0: damping may be switched off), REAL (signed
-# positions), FILE (a property file, relative to the parameter file's folder; must exist), choice(...).
-__all__ = ["FILE", "FILE_WHEN_USED", "NONNEGATIVE", "POSITIVE", "REAL", "Params", "apply_variant", "check_schema_units", "choice",
+# positions), INTEGER (a count > 0), FILE (a property file, relative to the parameter file's folder; must exist),
+# choice(...).
+__all__ = ["FILE", "FILE_WHEN_USED", "INTEGER", "NONNEGATIVE", "POSITIVE", "REAL", "Params", "apply_variant", "check_schema_units", "choice",
            "load", "parse_set_options"]
 
 

@@ -129,6 +129,9 @@ def _quiet():
 
 def settings(time_step_s: float = 1e-3, end_time_s: float = 1.0, relative_tolerance: float = 1e-8,
              spectral_radius: float = 0.9, sensor_period_s: float | None = None) -> "exu.SimulationSettings":
+    """Exudyn's settings for a run to ``end_time_s`` in steps of exactly ``time_step_s``. When the end is not a
+    whole number of steps the run ends one part-step later, at n h (29.5005 s for 29.5 s at 1.5 ms), and the
+    record, its summary's duration and the messages say so."""
     s = exu.SimulationSettings()
     # steps of exactly time_step_s: the last one ends at or just past end_time_s (1.5 ms into 29.5 s), so the
     # record's rate is 1/time_step_s, which validation resamples by a ratio of integers

@@ -4,7 +4,8 @@ free decays, the flexible bodies, the quick report). One list, so test files nee
 import pytest
 
 SLOW_MODULES = {"test_tractor_flexible.py", "test_flexible_body.py", "test_flexible_cabin.py",
-                "test_tractor_energy.py"}
+                "test_tractor_energy.py", "test_tractor_step.py", "test_flexible_cabin_step.py",
+                "test_newton_jacobian_update.py"}
 SLOW_TESTS = {
     "test_cli.py::test_quick_report_writes_index_and_figures",
     "test_tractor.py::test_free_decay_of_single_modes_matches_the_eigen_analysis",

@@ -21,7 +21,7 @@ def test_a_burst_above_80_hz_moves_the_raw_peak_and_not_the_peak_below_it(tmp_pa
         flex["peak_m_s2"][ch] = float(np.max(np.abs(flex[f"{ch}_az_m_s2"])))
     _, rows = F.metrics_table(tmp_path, twin, flex)
     by = {r[0]: r for r in rows}
-    assert by["cabin floor"][3] > 30.0                      # the raw peak: the burst on the 3 Hz crest (+40 %)
+    assert by["cabin floor"][3] > 30.0                      # the raw peak: the burst on the 3 Hz crest (+36 %)
     assert by["cabin floor"][10] == pytest.approx(0.0, abs=0.1)
     assert by["seat"][3] == by["seat"][10] == 0.0
     header = (tmp_path / "tractor_flexible_bump_metrics.csv").read_text().splitlines()

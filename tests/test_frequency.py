@@ -7,6 +7,7 @@ from mbs.errors import InputError
 from mbs.analysis.frequency import (
     fft_peak_frequency,
     frequency_after_peak,
+    is_short_window,
     matrix_pencil,
     oscillation_after_peak,
 )
@@ -91,8 +92,8 @@ def test_oscillation_after_peak():
     assert r["fft_frequency_hz"] == pytest.approx(1.5, rel=0.02)
     assert r["t_peak_s"] == pytest.approx(3.0)
     assert r["cycles"] == pytest.approx(4.0 * 1.5, rel=1e-4)            # 4 s of a 1.5 Hz ring
-    short = frequency_after_peak(t, x, 0.2)                              # 0.2 s: 0.3 of a period
-    assert short["cycles"] == pytest.approx(short["duration_s"] * short["frequency_hz"]) and short["cycles"] < 0.5
+    short = frequency_after_peak(t, x, 0.2)                              # 0.2 s of the 1.5 Hz ring
+    assert short["cycles"] == pytest.approx(0.3, rel=1e-3) and is_short_window(short) and not is_short_window(r)
 
 
 def test_bad_input():

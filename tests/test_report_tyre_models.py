@@ -32,7 +32,7 @@ def test_table4_marks_a_window_shorter_than_one_period(tmp_path):
     from mbs.studies import tractor_tyres as TT
     locs = paper_table4()
     est = {loc["location"]: {p: {"frequency_hz": f, "energy_share": 1.0, "comparable": False, "forced_s": 0.0,
-                                 "after_input_hz": None, "cycles": 0.4 if p == "front axle, big" else 3.0}
+                                 "after_input_hz": None, "short": p == "front axle, big"}
                              for p, f in loc["sim_Hz"].items()} for loc in locs}
     table4(tmp_path, {tm: {"bump": {"frequency_after_peak": est}} for tm in TT.TYRE_MODELS})
     rows = list(csv.reader((tmp_path / "tractor_tyre_models_table4.csv").open()))[1:]

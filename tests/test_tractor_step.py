@@ -1,15 +1,13 @@
 """The rigid tractor's default step against issue 14's accuracy goal: every acceleration peak of the bump
 track within 0.5 % of a 0.5 ms, relTol 1e-8 run (docs/speed.md, the step sweep). The step before session 9
-(2 ms) missed it at the right cabin front bushing (0.73 %, of which 0.28 % is sampling the peak at 500 Hz)."""
+(2 ms) missed it at the right cabin front bushing (0.73 %, of which 0.28 % is sampling the peak at 500 Hz). The
+error jumps about with the step (the peaks are stop impacts), so only the default is checked here."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from mbs import runs
-
-pytestmark = pytest.mark.slow
 
 
 def _peaks(overrides=None):
@@ -26,4 +24,3 @@ def test_the_default_step_keeps_every_bump_track_peak_within_half_a_percent_of_a
     ref = _peaks({"solver.time_step_s": 0.0005, "solver.newton_relative_tolerance_ratio": 1e-8})
     assert len(ref) == 11
     assert _worst_percent(_peaks(), ref) < 0.5                                      # measured 0.16 %
-    assert _worst_percent(_peaks({"solver.time_step_s": 0.002}), ref) > 0.5          # measured 0.73 %

@@ -129,7 +129,8 @@ def test_spring_damper_ringing_after_the_big_bumps_is_the_cabin_on_its_rear_stop
 
 def test_the_rigid_rings_spring_damper_ringing_after_the_big_bumps_is_the_stops_too(tmp_path):
     """With the rigid ring the rear spring-dampers ring freely at 3.61 Hz after the rear big bump (paper 2.83 /
-    2.79 Hz), and at 2.51 / 2.78 Hz with the same spring-damper linear (no stops), at every step from 1 to 2 ms.
+    2.79 Hz), and at 2.51 / 2.78 Hz with the same spring-damper linear (no stops); measured the same at every
+    step from 1 to 2 ms (docs/tyres.md), checked here at the default.
     After the front big bump the window ends 0.13 s after the peak, where the rear axle's passage begins: a
     third of a period. The estimate there follows the step (linear spring-damper, left: 2.60 / 2.65 / 3.02 /
     2.69 / 2.66 Hz at 1 / 1.25 / 1.5 / 1.75 / 2 ms), so it is not compared; the window's ``cycles`` says so."""

@@ -20,7 +20,7 @@ import numpy as np
 
 from mbs.errors import InputError
 from validation import iso18571 as _iso
-from mbs.analysis.frequency import frequency_after_peak
+from mbs.analysis.frequency import frequency_after_peak, is_short_window
 
 
 def _pair(a, b, where, names=("measured", "simulated")):
@@ -266,7 +266,7 @@ def compare(
         fcorr = frequency_correlation_pct(fe, fsim)
         fdetail = {"measured": de, "simulated": ds, "comparable": de["comparable"] or ds["comparable"],
                    "forced": bool(de["forced_s"] > 0 or ds["forced_s"] > 0),
-                   "short": bool(min(de["cycles"], ds["cycles"]) < 1.0)}
+                   "short": is_short_window(de) or is_short_window(ds)}
     else:
         fe = fsim = fcorr = fdetail = None
     iso = _iso.iso18571_rating(dt, m, c, dtw_max_samples=iso_dtw_max_samples)

@@ -51,6 +51,12 @@ class Table:
         return [f"{self.name}.{ext}" for ext in ("md", "tex", "csv")]
 
 
+def marks(comparable: bool, forced: bool, short: bool) -> str:
+    """Table 4's markers after a frequency: '*' a comparable second oscillation, '+' a peak while the input
+    still acts, '~' a window after the peak shorter than one period (the legend of the table)."""
+    return ("*" if comparable else "") + ("+" if forced else "") + ("~" if short else "")
+
+
 def paper_tables(results: dict) -> list[Table]:
     """Tables 3 (peak), 4 (frequency) and 5 (R), and the standard metrics, from ``run_validation`` results.
 
@@ -81,8 +87,7 @@ def paper_tables(results: dict) -> list[Table]:
             m = per_event[e]
             fe, fs = m["frequency_exp_hz"], m["frequency_sim_hz"]
             fd = m.get("frequency_after_peak") or {}
-            two = (("*" if fd.get("comparable") else "") + ("+" if fd.get("forced") else "")
-                   + ("~" if fd.get("short") else ""))
+            two = marks(fd.get("comparable"), fd.get("forced"), fd.get("short"))
             freq.append(None if fe is None or fs is None else f"{fe:.2f} / {fs:.2f}{two}")
         t4.rows.append([ch] + freq + [per_event[e]["frequency_correlation_pct"] for e in events])
         t5.rows.append([ch] + [100 * per_event[e]["r"] for e in events] + [100 * whole[ch]["r"]])

@@ -253,6 +253,16 @@ def fft_peak_frequency(
 COMPARABLE_RATIO = 0.5   # a second oscillation with at least half the dominant one's energy is comparable
 
 
+# below one period of the followed oscillation in the window after the peak, the fit extrapolates a frequency
+SHORT_WINDOW_CYCLES = 1.0
+
+
+def is_short_window(result: dict) -> bool:
+    """True when a :func:`frequency_after_peak` result's window holds less than one period of the oscillation
+    it follows (``cycles`` < SHORT_WINDOW_CYCLES)."""
+    return bool(result["cycles"] < SHORT_WINDOW_CYCLES)
+
+
 def frequency_after_peak(t, x, duration_s: float | None = None, *, input_end_s: float | None = None,
                          **pencil_options) -> dict:
     """The oscillation the estimate follows after the largest peak: the dominant mode in the window.

@@ -137,6 +137,8 @@ def check_value(where: str, raw: object, kind, folder: Path | None = None):
             raise InputError(f"{where}: every entry must be > 0, got {raw!r}")
         return tuple(vals)
     if kind == INTEGER:
+        if isinstance(raw, str) and raw.strip().isdigit():       # from --set
+            raw = int(raw)
         if isinstance(raw, bool) or not isinstance(raw, int) or raw <= 0:
             raise InputError(f"{where}: expected an integer > 0, got {raw!r}")
         return int(raw)

@@ -98,16 +98,20 @@ def overlay_figure(out, twin, flex, extra=None) -> str:
 PEAK_BAND_HZ = 80.0
 
 
+def peak_below_band(t, x, band_hz: float = PEAK_BAND_HZ) -> float:
+    """The peak of ``x`` after a zero-phase 4th-order Butterworth low-pass at ``band_hz``."""
+    from validation.processing import ProcessingChain
+    return float(np.max(np.abs(ProcessingChain(lowpass_hz=band_hz).apply(np.asarray(t), np.asarray(x))[1])))
+
+
 def metrics_table(out, twin, flex, stem="tractor_flexible_bump_metrics", label="flexible") -> tuple[str, list]:
     from validation.metrics import compare
-    from validation.processing import ProcessingChain
-    band = ProcessingChain(lowpass_hz=PEAK_BAND_HZ)
     t = np.asarray(twin["time_s"])
     rows = []
     for ch, name in CHANNEL_LABELS.items():
         a, b = np.asarray(twin[f"{ch}_az_m_s2"]), np.asarray(flex[f"{ch}_az_m_s2"])
         m = compare(t, a, b)
-        pa, pb = (float(np.max(np.abs(band.apply(t, x)[1]))) for x in (a, b))
+        pa, pb = peak_below_band(t, a), peak_below_band(t, b)
         rows.append([name, twin["peak_m_s2"][ch], flex["peak_m_s2"][ch],
                      100 * (flex["peak_m_s2"][ch] / twin["peak_m_s2"][ch] - 1), 100 * m["r"],
                      m["peak_correlation_pct"], m["frequency_correlation_pct"], m["sprague_geers"]["c"],

@@ -11,6 +11,7 @@ from mbs.report import style
 from mbs.report.tractor import paper_table4, paper_table6
 from mbs.report.tractor_studies import bands_text, dominant_band, peak_bands
 from mbs.studies import tractor_tyres as TT
+from validation.tables import marks
 
 FREQUENCY_TOLERANCE = 0.10     # a paper mode is matched by a mode of the same shape within 10 % ...
 DAMPING_TOLERANCE = 0.30       # ... and its damping agrees within 30 % of the paper's
@@ -82,11 +83,11 @@ def table4(out: Path, r: dict) -> str:
                 f = est["frequency_hz"]
                 hits[tm][1] += 1
                 hits[tm][0] += abs(f - f_sim) <= FREQUENCY_TOLERANCE * f_sim
-                mark = ("*" if est["comparable"] else "") + ("~" if est.get("cycles", 1.0) < 1.0 else "")
-                cell = f"{f:.2f}{mark} ({100 * (f / f_sim - 1):+.0f} %)"
                 free = est.get("after_input_hz") if est.get("forced_s", 0.0) > 0 else None
+                mark = marks(est["comparable"], free is not None, est["short"])
+                cell = f"{f:.2f}{mark} ({100 * (f / f_sim - 1):+.0f} %)"
                 if free is not None:
-                    cell = f"{f:.2f}+ ({100 * (f / f_sim - 1):+.0f} %); free {free:.2f} ({100 * (free / f_sim - 1):+.0f} %)"
+                    cell += f"; free {free:.2f} ({100 * (free / f_sim - 1):+.0f} %)"
                 f_free = f if free is None else free
                 free_hits[tm] += abs(f_free - f_sim) <= FREQUENCY_TOLERANCE * f_sim
                 row.append(cell)

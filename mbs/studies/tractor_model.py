@@ -6,6 +6,7 @@ the modal analysis (beside the paper's Table 6) and the bump-track run. Each is 
 from __future__ import annotations
 
 from mbs import models, runs
+from mbs.analysis.frequency import is_short_window
 from mbs.studies.runner import Case, Study, source_fingerprint
 from mbs.studies.validation_case import frequencies_after_passages
 
@@ -78,12 +79,12 @@ def _table4(res, p, rd) -> dict:
     the oscillation followed after the largest peak, its energy share, whether a second one is comparable,
     how long the axle was still on the obstacle after the peak (``forced_s``) and then the frequency of the
     free ringing after it left (``after_input_hz``, None when the peak came after), and the periods of the
-    followed oscillation in the window (``cycles``)."""
+    followed oscillation in the window (``cycles``; ``short`` below one period)."""
     out = {}
     for loc, per in frequencies_after_passages("bump-track", res.time_s, res.channels, p, rd).items():
         out[loc] = {e: None if r is None else {
             "frequency_hz": r["frequency_hz"], "energy_share": r["energy_share"], "comparable": bool(r["comparable"]),
-            "forced_s": r["forced_s"], "cycles": r["cycles"],
+            "forced_s": r["forced_s"], "cycles": r["cycles"], "short": is_short_window(r),
             "after_input_hz": None if r["after_input"] is None else r["after_input"]["frequency_hz"]}
             for e, r in per.items()}
     return out

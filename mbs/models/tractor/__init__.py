@@ -87,7 +87,7 @@ class Tractor(VehicleModel):
     def solver_settings(self, end_time_s: float = 1.0):
         s = super().solver_settings(end_time_s)
         p = self.params
-        s.timeIntegration.newton.maxModifiedNewtonIterations = int(p["solver.newton_jacobian_update_iterations_count"])
+        s.timeIntegration.newton.maxModifiedNewtonIterations = p["solver.newton_jacobian_update_iterations_count"]
         if is_flexible(p):
             # the FE body's residual at rest is round-off of about 1e-9 per coordinate: Newton's default
             # absolute tolerance (1e-10) would cut the step again and again while the tractor stands still

@@ -43,7 +43,7 @@ SCHEMA = {
     "driver.pitch_inertia_kg_m2": _POS, "driver.yaw_inertia_kg_m2": _POS,
     "ride.speed_km_h": _POS, "ride.lead_in_s": _NN,
     "solver.time_step_s": _POS, "solver.newton_relative_tolerance_ratio": _POS, "solver.spectral_radius_ratio": _POS,
-    "solver.newton_jacobian_update_iterations_count": _POS,
+    "solver.newton_jacobian_update_iterations_count": P.INTEGER,
 }
 
 # short forms for --set: ``--set body=flexible`` is ``--set body.structure=flexible``
