@@ -108,6 +108,22 @@ def test_a_time_step_too_long_for_the_run_or_the_frequencies_of_interest(step, e
     assert line.startswith(f"mbs: error: solver.time_step_s = {step} s: ") and expected in line
 
 
+@pytest.mark.parametrize("value", ["0.5", "0", "two"])
+def test_a_count_must_be_a_whole_number(value, capsys, tmp_path, no_build):
+    out = tmp_path / "r"
+    assert main(["ride", "tractor", "--duration", "1", "--set",
+                 f"solver.newton_jacobian_update_iterations_count={value}", "--out", str(out)]) == 2
+    line = error_line(capsys.readouterr().err)
+    assert "solver.newton_jacobian_update_iterations_count" in line and "expected an integer > 0" in line
+    assert not out.exists()
+
+
+def test_a_count_from_the_command_line_reaches_the_solver():
+    from mbs import runs
+    m = runs.model("tractor", {"solver.newton_jacobian_update_iterations_count": "3"})
+    assert m.solver_settings(1.0).timeIntegration.newton.maxModifiedNewtonIterations == 3
+
+
 # ------------------------------------------------------------------------------------ plausible ranges
 def test_implausible_masses_and_stiffnesses_warn_and_the_shipped_data_do_not():
     with pytest.warns(PlausibilityWarning, match=r"--set tractor.mass_kg = 1e-30 is outside the plausible "
