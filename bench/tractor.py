@@ -74,7 +74,7 @@ def iso5008(track: str, repeat: int, reference: bool) -> dict:
     from mbs.studies import tractor_rides as TR
     s = TR.settings()
     new = {"time_step_s": s["comfort.time_step_s"], "relative_tolerance": s["comfort.newton_relative_tolerance_ratio"],
-           "jacobian_update_iterations": int(runs.params("tractor")["solver.newton_jacobian_update_iterations_count"])}
+           "jacobian_update_iterations": runs.params("tractor")["solver.newton_jacobian_update_iterations_count"]}
     runs_ = {"old": [], "new": []}
     for _ in range(repeat):                      # alternately, so both see the same load
         for name, cfg in (("old", ISO_OLD), ("new", new)):

@@ -146,8 +146,7 @@ def settings(time_step_s: float = 1e-3, end_time_s: float = 1.0, relative_tolera
     s.timeIntegration.generalizedAlpha.computeInitialAccelerations = True
     s.solution.file.write = False
     # a sensor sample every step: a period of exactly the step can skip one to round-off
-    every_step = s.timeIntegration.endTime / n * (1.0 - 1e-6)
-    s.solution.sensors.writePeriod = every_step if sensor_period_s is None else sensor_period_s
+    s.solution.sensors.writePeriod = time_step_s * (1.0 - 1e-6) if sensor_period_s is None else sensor_period_s
     s.parallel.numberOfThreads = 1
     s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     s.show.computationTime = False

@@ -69,7 +69,8 @@ def test_a_streamed_tractor_ride_writes_the_same_files_as_one_held_in_memory(tmp
     args = ["--road", "bump-track", "--duration", "6"]
     assert main(["ride", "tractor", *args, "--record", "memory", "--out", str(tmp_path / "memory")]) == 0
     assert main(["ride", "tractor", *args, "--record", "disk", "--out", str(tmp_path / "disk")]) == 0
-    assert len(stretches) == -(-(round(6 / models_step("tractor")) + 1) // 700)   # 4001 rows at 1.5 ms
+    steps = round(6 / models_step("tractor"))                  # 4000 at 1.5 ms
+    assert len(stretches) == steps // 700 + 1
     assert (tmp_path / "disk/signals.csv").read_bytes() == (tmp_path / "memory/signals.csv").read_bytes()
     assert _summary(tmp_path / "disk/summary.json") == _summary(tmp_path / "memory/summary.json")
 
